@@ -1,0 +1,5 @@
+add_subdirectory(model)
+add_subdirectory(control)
+add_subdirectory(scenario)
+add_subdirectory(sim)
+add_subdirectory(dds)

@@ -1,0 +1,241 @@
+#include "control/onboard_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace shoal {
+
+void OnboardConfig::Validate() const {
+  auto fail = [this](const std::string& what) {
+    std::ostringstream m;
+    m << "drone " << id << ": " << what;
+    throw std::invalid_argument(m.str());
+  };
+  controller.Validate();
+  collision_avoidance.Validate();
+  obstacle_avoidance.Validate();
+  formation_params.Validate();
+  if (!(control_period_s > 0.0) || !std::isfinite(control_period_s)) fail("control period must be positive");
+  if (!(acoustic_period_s > 0.0) || !std::isfinite(acoustic_period_s)) fail("acoustic period must be positive");
+  if (!(max_observation_age_s > 0.0)) fail("max_observation_age_s must be positive");
+  if (static_cast<int>(senses.size()) > kMaxNeighbours) fail("senses more than 32 neighbours");
+  if (formation.size() > 64) fail("formation larger than 64 vehicles");
+  bool self = false;
+  for (const FormationMember& f : formation) self = self || f.id == id;
+  if (!self) fail("own id missing from the formation");
+  for (int j : senses) {
+    bool known = false;
+    for (const FormationMember& f : formation) known = known || f.id == j;
+    if (!known || j == id) {
+      std::ostringstream m;
+      m << "senses unknown or own id " << j;
+      fail(m.str());
+    }
+  }
+  if (leader && waypoints.size() < 2) fail("the leader needs a mission plan (waypoints)");
+}
+
+OnboardController::OnboardController(const OnboardConfig& config)
+    : cfg_((config.Validate(), config)),
+      ctrl_(config.controller, config.collision_avoidance, config.mass_diag),
+      scale_(config.formation_params.scale_rate) {
+  if (cfg_.leader) path_.emplace(cfg_.waypoints, cfg_.speed_mps, cfg_.corner_radius_m);
+  n_slots_ = 0;
+  for (const FormationMember& f : cfg_.formation) slots_[n_slots_++] = f.offset;
+  n_tracks_ = static_cast<int>(cfg_.senses.size());
+  for (int k = 0; k < n_tracks_; ++k) tracks_[k].id = cfg_.senses[k];
+}
+
+void OnboardController::Reset() {
+  ctrl_.Reset();
+  scale_ = FormationScale(cfg_.formation_params.scale_rate);
+  detour_ = Detour{};
+  n_handled_ = 0;
+  for (int k = 0; k < n_tracks_; ++k) tracks_[k].valid = false;
+  own_.fill(OwnSample{});
+  now_ = OwnSample{};
+  last_acoustic_s_ = -1e9;
+  scale_command_ = 1.0;
+}
+
+Vector2d OnboardController::Offset(int id) const {
+  for (const FormationMember& f : cfg_.formation)
+    if (f.id == id) return f.offset;
+  return Vector2d::Zero();
+}
+
+const OnboardController::OwnSample& OnboardController::OwnAt(double t) const {
+  // Newest sample at or before t; the history covers the last 256 steps.
+  const OwnSample* best = &now_;
+  double best_t = -1.0;
+  for (const OwnSample& h : own_) {
+    if (h.t >= 0.0 && h.t <= t + 1e-9 && h.t > best_t) {
+      best_t = h.t;
+      best = &h;
+    }
+  }
+  return *best;
+}
+
+void OnboardController::UpdateLeaderFormation(const Measurement& m) {
+  // Eq. 30: shrink while the formation is in (or about to enter) a passage.
+  double target = 1.0;
+  const PassageObservation& ps = m.passage;
+  if (ps.valid && std::isfinite(ps.to_entrance) && std::isfinite(ps.length)) {
+    std::array<Vector2d, 64> nominal{};
+    for (int k = 0; k < n_slots_; ++k) nominal[k] = slots_[k];
+    const double capped =
+        PassageScale(std::span<const Vector2d>(nominal.data(), n_slots_), ps.width, ps.delta);
+    // Length of the formation behind the leader along its heading.
+    const Vector2d t_hat(std::cos(m.psi), std::sin(m.psi));
+    const Vector2d own = Offset(cfg_.id);
+    double behind = 0.0;
+    for (int k = 0; k < n_slots_; ++k) behind = std::max(behind, t_hat.dot(own - slots_[k]));
+    const double exit_after = ps.length + behind * capped + cfg_.formation_params.passage_exit_margin;
+    if (ps.to_entrance <= cfg_.formation_params.passage_lookahead && ps.to_entrance >= -exit_after) {
+      target = capped;
+    }
+  }
+  scale_command_ = target;
+  scale_.set_target(target);
+}
+
+bool OnboardController::LeaderReference(const Measurement& m, ReferenceState& ref) {
+  if (m.has_reference) {
+    ref = m.reference;
+  } else {
+    ref = path_->At(m.t_s);
+  }
+  // Algorithm 1: an obstacle within r_in of the leader triggers a detour plan
+  // (once per obstacle); the detour ends by itself after the obstacle.
+  if (cfg_.obstacle_avoidance.enabled && m.has_fix && !detour_.active) {
+    for (int k = 0; k < m.n_obstacles; ++k) {
+      const ObstacleObservation& ob = m.obstacles[k];
+      if (!ob.p_io_b.allFinite() || ob.p_io_b.norm() > cfg_.obstacle_avoidance.r_in) continue;
+      const Vector2d p_o = m.eta.head<2>() + Rot2(m.eta[2]) * ob.p_io_b;
+      bool seen = false;
+      for (int h = 0; h < n_handled_; ++h) seen = seen || (handled_[h] - p_o).norm() < 1.0;
+      if (seen) continue;
+      // Slots relative to the reference: the nominal offsets (scale 1, the
+      // conservative choice while a passage may change the scale).
+      detour_ = PlanDetour(*path_, ref.s, std::span<const Vector2d>(slots_.data(), n_slots_), p_o,
+                           ob.radius, cfg_.obstacle_avoidance);
+      if (n_handled_ < kMaxObstacles) handled_[n_handled_++] = p_o;
+      if (detour_.active) break;
+    }
+  }
+  if (detour_.active && ref.s >= detour_.s_end) detour_.active = false;
+  ref = ApplyDetour(ref, detour_);
+  return true;
+}
+
+void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
+  const double dt = cfg_.control_period_s;
+  out = OnboardOutput{};
+  out.mode = kModeNominal;
+
+  // Own state: dead-reckon with the previous step's velocity, then record.
+  if (std::isfinite(m.t_s) && std::isfinite(m.psi) && m.nu.allFinite()) {
+    if (now_.t >= 0.0) now_.p_odo += (m.t_s - now_.t) * now_.v_n;
+    now_.t = m.t_s;
+    now_.psi = m.psi;
+    now_.v_n = Rot2(m.psi) * m.nu.head<2>();
+    now_.r = m.nu[2];
+    own_[own_head_] = now_;
+    own_head_ = (own_head_ + 1) % kOwnHistory;
+  }
+
+  // Camera observations -> tracks (odometry frame).
+  for (int k = 0; k < m.n_neighbours && k < kMaxNeighbours; ++k) {
+    const NeighbourObservation& o = m.neighbours[k];
+    // A non-finite observation is invalid: it never replaces a good track.
+    if (!o.p_ij_b.allFinite() || !o.v_ij_b.allFinite() || !std::isfinite(o.psi_ij) ||
+        !std::isfinite(o.r_ij) || !std::isfinite(o.stamp_s) || o.stamp_s > m.t_s + 1e-9) {
+      continue;
+    }
+    for (int t = 0; t < n_tracks_; ++t) {
+      Track& tr = tracks_[t];
+      if (tr.id != o.id || (tr.valid && o.stamp_s <= tr.stamp)) continue;
+      const OwnSample& at = OwnAt(o.stamp_s);
+      const Matrix2d r = Rot2(at.psi);
+      tr.valid = true;
+      tr.stamp = o.stamp_s;
+      tr.q = at.p_odo + r * o.p_ij_b;
+      tr.v_n = at.v_n + r * o.v_ij_b;
+      tr.psi = WrapAngle(at.psi + o.psi_ij);
+      tr.r = at.r + o.r_ij;
+    }
+  }
+
+  // Formation scale: the leader decides (eq. 30) and broadcasts; the others
+  // follow the leader's latest acoustic command.
+  if (cfg_.leader) {
+    UpdateLeaderFormation(m);
+    if (m.t_s - last_acoustic_s_ >= cfg_.acoustic_period_s - 1e-9) {
+      last_acoustic_s_ = m.t_s;
+      out.send_acoustic = true;
+      out.acoustic = AcousticMessage{cfg_.id, m.t_s, scale_command_};
+    }
+  } else {
+    for (int k = 0; k < m.n_acoustic && k < kMaxAcoustic; ++k) {
+      const AcousticMessage& a = m.acoustic[k];
+      if (a.from == cfg_.leader_id && std::isfinite(a.formation_scale) && a.formation_scale > 0.0)
+        scale_.set_target(a.formation_scale);
+    }
+  }
+  scale_.Update(dt);
+  const double scale = scale_.value();
+  out.formation_scale = scale;
+  if (scale < 1.0 - 1e-9) out.mode |= kModeShrunk;
+
+  const Vector2d delta_i = scale * Offset(cfg_.id);
+  int n_links = 0, n_rel = 0;
+  double oldest = 0.0;
+  const Matrix2d rt = Rot2(m.psi).transpose();
+  for (int t = 0; t < n_tracks_; ++t) {
+    const Track& tr = tracks_[t];
+    const double age = m.t_s - tr.stamp;
+    if (!tr.valid || age > cfg_.max_observation_age_s) continue;
+    ConsensusLink& l = links_[n_links++];
+    l.a = 1.0;
+    l.rel.p_n = tr.q + age * tr.v_n - now_.p_odo;
+    l.rel.v_n = tr.v_n - now_.v_n;
+    l.rel.psi = WrapAngle(tr.psi + age * tr.r - now_.psi);
+    l.rel.r = tr.r - now_.r;
+    l.delta_j = scale * Offset(tr.id);
+    rel_b_[n_rel++] = rt * l.rel.p_n;
+    oldest = std::max(oldest, age);
+  }
+  out.neighbours_used = n_links;
+  out.oldest_observation_age_s = oldest;
+  if (!cfg_.leader && n_tracks_ > 0 && n_links == 0) out.mode |= kModeNoNeighbour;
+
+  if (cfg_.senses_reference && m.has_fix) {
+    ReferenceState ref;
+    LeaderReference(m, ref);
+    ConsensusLink& l = links_[n_links++];
+    l.a = 1.0;
+    l.rel.p_n = ref.p_n - m.eta.head<2>();
+    l.rel.psi = WrapAngle(ref.psi - m.psi);
+    l.rel.v_n = ref.v_n - Rot2(m.psi) * m.nu.head<2>();
+    l.rel.r = ref.r - m.nu[2];
+    l.delta_j = Vector2d::Zero();
+  }
+  if (detour_.active) out.mode |= kModeDetour;
+  out.detour_active = detour_.active;
+
+  ControllerInput in;
+  in.t_s = m.t_s;
+  in.psi = m.psi;
+  in.nu = m.nu;
+  in.delta_i = delta_i;
+  in.links = std::span<const ConsensusLink>(links_.data(), n_links);
+  in.neighbours_b = std::span<const Vector2d>(rel_b_.data(), n_rel);
+  in.formation_scale = scale;
+  if (ctrl_.Step(in, dt, out.terms) != StepStatus::kOk) out.mode |= kModeInvalidInput;
+  out.tau = out.terms.tau;
+}
+
+}  // namespace shoal

@@ -1,0 +1,136 @@
+#pragma once
+// One drone's on-board logic around the DANNC law: tracking of neighbour
+// observations between camera frames, the formation scale (eq. 29–30) shared
+// by the leader over the acoustic channel, the leader's reference with the
+// obstacle detour (Algorithm 1), and the control step (eq. 28). This is what
+// `shoal-drone` runs; it sees only its own Measurement.
+
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "control/dannc_controller.hpp"
+#include "control/formation.hpp"
+#include "control/measurement.hpp"
+#include "control/obstacle_detour.hpp"
+#include "control/reference_path.hpp"
+
+namespace shoal {
+
+struct FormationMember {
+  int id = 0;
+  Vector2d offset = Vector2d::Zero();  ///< nominal δ, NED (m)
+};
+
+struct OnboardConfig {
+  int id = 0;
+  bool leader = false;
+  int leader_id = 0;
+  std::vector<int> senses;        ///< the j with a_ij = 1
+  bool senses_reference = false;  ///< a_iL = 1
+  std::vector<FormationMember> formation;  ///< every vehicle's nominal offset
+
+  ControllerParams controller;
+  CollisionAvoidanceParams collision_avoidance;
+  ObstacleAvoidanceParams obstacle_avoidance;
+  FormationParams formation_params;
+  Vector3d mass_diag{12.81, 20.01, 0.12};  ///< for the Riccati gains
+
+  double control_period_s = 0.01;
+  double acoustic_period_s = 0.5;      ///< leader's formation broadcasts
+  double max_observation_age_s = 1.0;  ///< older neighbour observations are dropped
+
+  /// Leader's mission plan (used for the detour look-ahead).
+  std::vector<Vector2d> waypoints;
+  double speed_mps = 0.2;
+  double corner_radius_m = 2.0;
+
+  void Validate() const;  ///< throws std::invalid_argument
+};
+
+/// Mode bits reported in telemetry.
+enum ModeBits : int {
+  kModeNominal = 0,
+  kModeDetour = 1 << 0,       ///< the leader's reference is on a detour
+  kModeShrunk = 1 << 1,       ///< formation scale below 1
+  kModeInvalidInput = 1 << 2, ///< measurement non-finite: zero thrust
+  kModeNoNeighbour = 1 << 3,  ///< a follower sees none of its neighbours
+};
+
+struct OnboardOutput {
+  Vector3d tau = Vector3d::Zero();  ///< command, body frame, before saturation
+  ControlTerms terms;
+  bool send_acoustic = false;
+  AcousticMessage acoustic;
+  double formation_scale = 1.0;
+  bool detour_active = false;
+  int mode = kModeNominal;
+  double oldest_observation_age_s = 0.0;  ///< of the neighbour observations in use
+  int neighbours_used = 0;
+};
+
+class OnboardController {
+ public:
+  explicit OnboardController(const OnboardConfig& config);
+
+  /// One control step on the latest measurement. Never throws or allocates.
+  void Step(const Measurement& m, OnboardOutput& out);
+
+  const OnboardConfig& config() const { return cfg_; }
+  const DanncController& controller() const { return ctrl_; }
+  const Detour& detour() const { return detour_; }
+  /// Back to the documented start state: c0, Ŵ = 0, S = 0, scale 1, no tracks.
+  void Reset();
+
+ private:
+  /// Own state from own sensors only: heading (compass), velocity and yaw rate
+  /// (DVL/IMU), and a dead-reckoned position p_odo = ∫ R(ψ) ν dt whose origin
+  /// is arbitrary; only differences over short spans are used.
+  struct OwnSample {
+    double t = -1.0;
+    double psi = 0.0;
+    Vector2d p_odo = Vector2d::Zero();
+    Vector2d v_n = Vector2d::Zero();
+    double r = 0.0;
+  };
+  /// A neighbour's state at its last observation, in the odometry frame: the
+  /// observation combined with the own state at the image time. Between
+  /// frames it is predicted at constant velocity and the own state stays
+  /// fresh, so a slow camera delays only the neighbour's part of e_i — never
+  /// the drone's own heading or velocity (DESIGN.md, "Rates").
+  struct Track {
+    int id = 0;
+    bool valid = false;
+    double stamp = 0.0;
+    Vector2d q = Vector2d::Zero();    // position, odometry frame (m)
+    Vector2d v_n = Vector2d::Zero();  // velocity, NED (m/s)
+    double psi = 0.0, r = 0.0;        // heading (rad), yaw rate (rad/s)
+  };
+  static constexpr int kOwnHistory = 256;
+
+  const OwnSample& OwnAt(double t) const;
+  Vector2d Offset(int id) const;
+  void UpdateLeaderFormation(const Measurement& m);
+  bool LeaderReference(const Measurement& m, ReferenceState& ref);
+
+  OnboardConfig cfg_;
+  DanncController ctrl_;
+  FormationScale scale_;
+  std::optional<ReferencePath> path_;
+  Detour detour_;
+  std::array<Vector2d, kMaxObstacles> handled_{};
+  int n_handled_ = 0;
+  std::array<Track, kMaxNeighbours> tracks_{};
+  int n_tracks_ = 0;
+  std::array<OwnSample, kOwnHistory> own_{};
+  int own_head_ = 0;
+  OwnSample now_;
+  std::array<ConsensusLink, kMaxNeighbours + 1> links_{};
+  std::array<Vector2d, kMaxNeighbours> rel_b_{};
+  std::array<Vector2d, 64> slots_{};
+  int n_slots_ = 0;
+  double last_acoustic_s_ = -1e9;
+  double scale_command_ = 1.0;
+};
+
+}  // namespace shoal

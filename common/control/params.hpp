@@ -1,0 +1,97 @@
+#pragma once
+// Plain parameter structs of the DANNC control law (Pham et al. 2020). Loaded
+// from a scenario file, validated once at start-up (Validate() throws
+// std::invalid_argument naming the field and value), then read-only.
+
+#include <string>
+
+#include "model/types.hpp"
+
+namespace shoal {
+
+/// Largest number of RBF neurons a controller may have (fixed capacity so the
+/// control step never allocates).
+inline constexpr int kMaxNeurons = 64;
+
+enum class BasisKind { kGaussian, kLogSigmoid };
+
+/// Basis of the neural network term (eq. 17). The paper names a log-sigmoid
+/// "1/(1+e^{−κt})"; it is read as a function of the network input. Default is
+/// the Gaussian RBF the paper's section 2.1.2 describes.
+///   Gaussian:    phi_k(z) = exp(−‖z − c_k‖² / (2 b²)), c_k = (−1 + 2k/(s−1))·1
+///   log-sigmoid: phi_k(z) = 1 / (1 + exp(−κ (z_{k mod 6} − o_k))),
+///                o_k evenly spaced in [−1, 1]
+/// with z = x ⊘ input_scale the network input normalised per component.
+struct BasisParams {
+  BasisKind kind = BasisKind::kGaussian;
+  int neurons = 10;  ///< s (paper: 10)
+  double width = 0.6;  ///< b, Gaussian width in normalised units
+  double kappa = 2.0;  ///< κ, log-sigmoid slope (paper: 2)
+  /// Normalisation of the 6 network inputs (e_x m, e_y m, e_psi rad, u m/s,
+  /// v m/s, r rad/s).
+  Vector6d input_scale = (Vector6d() << 5.0, 5.0, 1.0, 0.5, 0.5, 0.5).finished();
+};
+
+struct ControllerParams {
+  Vector6d q_diag = Vector6d::Ones();  ///< Q of the Riccati equation (eq. 15, paper: I)
+  BasisParams basis;
+
+  double gamma_c = 0.002;  ///< Γ_c, coupling adaptation rate (eq. 14)
+  double c0 = 1.0;         ///< initial coupling weight c_i(0)
+  double c_min = 1.0;      ///< projection bounds of c_i
+  double c_max = 2.0;
+
+  double gamma_w = 0.5;   ///< Γ_W, weight adaptation rate (eq. 18)
+  /// θ_M per column of Ŵ, i.e. per output axis (surge N, sway N, yaw N·m)
+  /// (eq. 19–21 allow one bound function per column). Sized for what the
+  /// network must learn: the damping D·nu at cruise, 28.27·0.2 ≈ 6 N in surge,
+  /// up to 134.74·0.15 ≈ 20 N in sway, < 0.1 N·m in yaw.
+  Vector3d w_bound{10.0, 25.0, 0.3};
+  double w_epsilon = 0.1; ///< ε_θ, projection tolerance (eq. 21)
+
+  double gamma_s = 0.01;       ///< Γ_S (eq. 24)
+  double s_max = 0.5;          ///< bound on S_i (the paper's S_i is unbounded)
+  double robust_floor = 0.05;  ///< lower bound on the e^{−t} term of eq. 23
+
+  void Validate() const;
+};
+
+/// Repulsive potential between vehicles (eq. 26–27).
+struct CollisionAvoidanceParams {
+  bool enabled = true;
+  double d_in = 4.0;    ///< m
+  double d_out = 7.0;   ///< D_out, m
+  double sigma = 3.0;   ///< σ_ij, m²
+  /// Gain on eq. 27 (N per unit of phi). Eq. 27 as printed yields at most
+  /// 1/(2√σ) ≈ 0.29 N, negligible beside the formation force; the gain makes it
+  /// effective (DESIGN, "Where the paper's literal numbers do not work").
+  double gain = 60.0;
+
+  void Validate() const;
+};
+
+/// Bézier obstacle detour of the reference (Algorithm 1).
+struct ObstacleAvoidanceParams {
+  bool enabled = true;
+  double r_in = 12.0;        ///< plan a detour when an obstacle is this close to the leader, m
+  double clearance = 3.3;    ///< wanted distance from every formation slot to the obstacle surface, m
+  double ramp_length = 6.0;  ///< along-track length of each Bézier ramp, m
+
+  void Validate() const;
+};
+
+/// Time-varying formation and passage capping (eq. 29–30).
+struct FormationParams {
+  /// Largest rate of change of the formation scale (1/s): offsets change
+  /// smoothly, never by a jump.
+  double scale_rate = 0.05;
+  /// The leader starts shrinking when a passage entrance is this far ahead, m.
+  double passage_lookahead = 10.0;
+  /// The leader restores the formation this far past the passage exit,
+  /// in addition to the formation's length behind it, m.
+  double passage_exit_margin = 2.0;
+
+  void Validate() const;
+};
+
+}  // namespace shoal

@@ -1,0 +1,29 @@
+#include "scenario/onboard_config.hpp"
+
+namespace shoal {
+
+OnboardConfig MakeOnboardConfig(const Scenario& s, int id) {
+  const VehicleSpec& v = s.Vehicle(id);
+  OnboardConfig c;
+  c.id = id;
+  c.leader = v.leader;
+  c.leader_id = s.LeaderId();
+  c.senses = s.Senses(id);
+  c.senses_reference = s.SensesReference(id);
+  for (const VehicleSpec& o : s.vehicles) c.formation.push_back({o.id, o.offset});
+  c.controller = s.controller;
+  c.collision_avoidance = s.collision_avoidance;
+  c.obstacle_avoidance = s.obstacle_avoidance;
+  c.formation_params = s.formation;
+  c.mass_diag = s.vehicle.mass_diag;
+  c.control_period_s = s.ControlPeriod();
+  c.acoustic_period_s = 1.0 / s.rates.acoustic_hz;
+  if (v.leader) {
+    c.waypoints = s.reference.waypoints;
+    c.speed_mps = s.reference.speed_mps;
+    c.corner_radius_m = s.reference.corner_radius_m;
+  }
+  return c;
+}
+
+}  // namespace shoal

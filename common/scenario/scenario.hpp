@@ -1,0 +1,124 @@
+#pragma once
+// A scenario: everything one run needs, loaded from a YAML file
+// (deploy/scenarios/*.yaml) and validated once. See DESIGN.md for the schema.
+
+#include <cstdint>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "control/params.hpp"
+#include "model/types.hpp"
+#include "model/vehicle_model.hpp"
+
+namespace shoal {
+
+/// A scenario file that cannot be used. what() names the file, the line and
+/// the field: "paper.yaml:12: vehicles[1].initial: expected 3 numbers".
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class ClockMode { kLockstep, kRealtime };
+
+struct RatesSpec {
+  double control_hz = 100.0;          ///< controller rate
+  double camera_hz = 20.0;            ///< neighbour observations
+  double integration_step_s = 0.001;  ///< plant RK4 step; must divide the control period
+  double acoustic_hz = 2.0;           ///< leader's formation messages
+};
+
+struct VehicleSpec {
+  int id = 0;
+  bool leader = false;
+  Vector3d initial = Vector3d::Zero();     ///< eta(0) = (x, y, psi), NED (m, m, rad)
+  Vector3d initial_nu = Vector3d::Zero();  ///< nu(0) (m/s, m/s, rad/s)
+  Vector2d offset = Vector2d::Zero();      ///< formation offset delta_i, NED (m)
+};
+
+struct GraphSpec {
+  std::vector<int> reference;             ///< vehicles with a_iL = 1
+  std::map<int, std::vector<int>> senses;  ///< i -> the j with a_ij = 1
+};
+
+struct ReferenceSpec {
+  std::vector<Vector2d> waypoints;  ///< NED (m), at least 2
+  double speed_mps = 0.2;
+  double corner_radius_m = 2.0;  ///< corners are rounded by circular arcs
+};
+
+struct ObstacleSpec {
+  Vector2d center = Vector2d::Zero();  ///< NED (m)
+  double radius = 0.25;                ///< m
+};
+
+/// Straight narrow area: walls parallel to start→end at ±width/2.
+struct PassageSpec {
+  Vector2d start = Vector2d::Zero();  ///< centre of the entrance, NED (m)
+  Vector2d end = Vector2d::Zero();    ///< centre of the exit, NED (m)
+  double width = 8.0;                 ///< h (m)
+  double delta = 2.0;                 ///< Δ (m)
+};
+
+struct CameraSpec {
+  double range_m = 40.0;      ///< neighbours farther than this are not seen
+  double fov_deg = 360.0;     ///< full horizontal field of view, centred on the bow
+  double noise_pos_m = 0.0;   ///< std. dev. of relative position noise, per axis
+  double noise_psi_rad = 0.0; ///< std. dev. of relative heading noise
+  double noise_vel_mps = 0.0; ///< std. dev. of relative velocity noise, per axis
+};
+
+struct SensorSpec {
+  CameraSpec camera;
+  double sonar_range_m = 30.0;    ///< obstacles farther than this are not reported
+  double passage_range_m = 30.0;  ///< passages farther ahead than this are not reported
+};
+
+struct DisturbanceSpec {
+  bool paper_eq33 = true;              ///< f_i and w_i of eq. 33
+  Vector2d current = Vector2d::Zero(); ///< constant current, NED (m/s)
+};
+
+struct Scenario {
+  std::string name;
+  std::string source;  ///< file it was loaded from
+  std::uint64_t seed = 1;
+  double duration_s = 220.0;
+  ClockMode clock = ClockMode::kLockstep;
+  RatesSpec rates;
+  std::string model = "bluerov1-3dof";
+  VehicleParams vehicle;  ///< shared by every vehicle (eq. 31, limits)
+  std::vector<VehicleSpec> vehicles;
+  GraphSpec graph;
+  ReferenceSpec reference;
+  ControllerParams controller;
+  CollisionAvoidanceParams collision_avoidance;
+  std::vector<ObstacleSpec> obstacles;
+  ObstacleAvoidanceParams obstacle_avoidance;
+  std::vector<PassageSpec> passages;
+  FormationParams formation;
+  DisturbanceSpec disturbance;
+  SensorSpec sensors;
+
+  const VehicleSpec& Vehicle(int id) const;  ///< throws std::out_of_range for an unknown id
+  int LeaderId() const;
+  std::vector<int> Senses(int id) const;     ///< empty when the drone senses nobody
+  bool SensesReference(int id) const;
+  double ControlPeriod() const { return 1.0 / rates.control_hz; }
+  std::uint64_t Steps() const;               ///< control steps in duration_s
+};
+
+/// Loads and validates a scenario file. Throws ScenarioError naming the file,
+/// the line and the field for: a missing file, YAML syntax errors, unknown
+/// keys, wrong types, non-finite or out-of-range numbers, d_in >= d_out,
+/// duplicate or unknown vehicle ids, no or several leaders, a sensing graph in
+/// which some vehicle cannot reach the reference (the message names it), a
+/// control period that is not a multiple of the integration step, …
+Scenario LoadScenario(const std::string& path);
+
+/// Same as LoadScenario from text; `origin` names the source in messages.
+Scenario ParseScenario(const std::string& yaml_text, const std::string& origin);
+
+}  // namespace shoal

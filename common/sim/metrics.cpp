@@ -1,0 +1,179 @@
+#include "sim/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/world.hpp"
+
+namespace shoal {
+
+RunMetrics::RunMetrics(const Scenario& s, MetricsOptions opt) : s_(s), opt_(opt) {
+  for (size_t a = 0; a < s.vehicles.size(); ++a) {
+    drones_.push_back({s.vehicles[a].id});
+    for (size_t b = a + 1; b < s.vehicles.size(); ++b) {
+      pairs_.push_back({s.vehicles[a].id, s.vehicles[b].id,
+                        (s.vehicles[a].offset - s.vehicles[b].offset).norm()});
+    }
+  }
+}
+
+void RunMetrics::SetLatency(double p50, double p99, double mx, long n) {
+  has_latency_ = n > 0;
+  lat_p50_ = p50;
+  lat_p99_ = p99;
+  lat_max_ = mx;
+  lat_n_ = n;
+}
+
+void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
+  t_last_ = t;
+  ++steps_;
+  const int leader = s_.LeaderId();
+  double scale = last_scale_;
+  for (const DroneSample& d : x)
+    if (d.id == leader && d.valid) scale = d.formation_scale;
+  if (std::abs(scale - last_scale_) > 1e-12) last_change_t_ = t;
+  last_scale_ = scale;
+  const bool steady = t - last_change_t_ >= opt_.settle_after_change_s;
+
+  size_t p = 0;
+  double max_err = 0.0, sum_sq = 0.0;
+  for (size_t a = 0; a < x.size(); ++a) {
+    for (size_t b = a + 1; b < x.size(); ++b, ++p) {
+      PairTrack& pt = pairs_[p];
+      const double d = (x[a].eta.head<2>() - x[b].eta.head<2>()).norm();
+      if (d < min_pair_) {
+        min_pair_ = d;
+        min_pair_t_ = t;
+        min_i_ = pt.i;
+        min_j_ = pt.j;
+      }
+      const bool col = d < opt_.collision_distance_m;
+      if (col && !pt.in_collision) ++collisions_;
+      pt.in_collision = col;
+      const double err = d - pt.desired * scale;
+      max_err = std::max(max_err, std::abs(err));
+      sum_sq += err * err;
+      for (const PassageSpec& ps : s_.passages) {
+        if (InsidePassage(ps, x[a].eta.head<2>()) && InsidePassage(ps, x[b].eta.head<2>())) {
+          pt.passage_min = std::min(pt.passage_min, d);
+          pt.passage_max = std::max(pt.passage_max, d);
+        }
+      }
+    }
+  }
+  if (steady) {
+    any_steady_sample_ = true;
+    if (max_err > opt_.convergence_tolerance_m) last_violation_t_ = t;
+    if (!pairs_.empty()) steady_errors_.emplace_back(t, sum_sq / static_cast<double>(pairs_.size()));
+  }
+
+  for (size_t k = 0; k < x.size(); ++k) {
+    const DroneSample& d = x[k];
+    for (const ObstacleSpec& ob : s_.obstacles) {
+      const double dist = (d.eta.head<2>() - ob.center).norm() - ob.radius;
+      if (dist < min_obstacle_) {
+        min_obstacle_ = dist;
+        min_obstacle_t_ = t;
+        min_obstacle_id_ = d.id;
+      }
+    }
+    if (!d.valid) continue;
+    DroneStats& st = drones_[k];
+    st.c = d.c;
+    st.w = d.w_norm;
+    st.s = d.s;
+    st.c_max = std::max(st.c_max, d.c);
+    st.w_max = std::max(st.w_max, d.w_norm);
+    st.s_max = std::max(st.s_max, d.s);
+    st.peak = st.peak.cwiseMax(d.tau_cmd.cwiseAbs());
+    if (t >= opt_.transient_s) st.peak_after = st.peak_after.cwiseMax(d.tau_cmd.cwiseAbs());
+    if (d.id == leader && d.detour_active) {
+      if (detour_start_ < 0) detour_start_ = t;
+      detour_end_ = t;
+    }
+  }
+}
+
+double RunMetrics::converged_time() const {
+  if (!any_steady_sample_ || last_violation_t_ >= t_last_) return -1.0;
+  return last_violation_t_;
+}
+
+nlohmann::json RunMetrics::Summary(double wall_time_s) const {
+  using nlohmann::json;
+  json j;
+  j["scenario"] = s_.name;
+  j["seed"] = s_.seed;
+  j["clock"] = s_.clock == ClockMode::kLockstep ? "lockstep" : "realtime";
+  j["sim_time_s"] = t_last_;
+  j["wall_time_s"] = wall_time_s;
+  j["steps"] = steps_;
+  j["real_time_factor"] = wall_time_s > 0 ? t_last_ / wall_time_s : 0.0;
+  j["min_pair_distance_m"] = min_pair_;
+  j["min_pair"] = {min_i_, min_j_};
+  j["min_pair_time_s"] = min_pair_t_;
+  if (s_.obstacles.empty()) {
+    j["min_obstacle_distance_m"] = nullptr;
+  } else {
+    j["min_obstacle_distance_m"] = min_obstacle_;
+    j["min_obstacle_vehicle"] = min_obstacle_id_;
+    j["min_obstacle_time_s"] = min_obstacle_t_;
+  }
+  j["collisions"] = collisions_;
+  const double tc = converged_time();
+  if (tc < 0) {
+    j["converged_time_s"] = nullptr;
+    j["formation_rms_m"] = nullptr;
+  } else {
+    j["converged_time_s"] = tc;
+    double sum = 0;
+    long n = 0;
+    for (const auto& [t, e2] : steady_errors_) {
+      if (t > tc) {
+        sum += e2;
+        ++n;
+      }
+    }
+    j["formation_rms_m"] = n ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+  }
+  double pmin = 1e300, pmax = -1e300;
+  for (const PairTrack& p : pairs_) {
+    pmin = std::min(pmin, p.passage_min);
+    pmax = std::max(pmax, p.passage_max);
+  }
+  if (pmax < pmin) {
+    j["passage_pair_distance_m"] = nullptr;
+  } else {
+    j["passage_pair_distance_m"] = {{"min", pmin}, {"max", pmax}};
+  }
+  if (detour_start_ >= 0) {
+    j["detour"] = {{"start_s", detour_start_}, {"end_s", detour_end_}};
+  } else {
+    j["detour"] = nullptr;
+  }
+  j["misses"] = misses_;
+  j["failsafes"] = failsafes_;
+  if (has_latency_) {
+    j["loop_latency_us"] = {{"p50", lat_p50_}, {"p99", lat_p99_}, {"max", lat_max_},
+                            {"samples", lat_n_}};
+  } else {
+    j["loop_latency_us"] = nullptr;
+  }
+  json drones = json::array();
+  for (const DroneStats& d : drones_) {
+    drones.push_back({{"id", d.id},
+                      {"c", d.c},
+                      {"c_max", d.c_max},
+                      {"w_norm", d.w},
+                      {"w_norm_max", d.w_max},
+                      {"s", d.s},
+                      {"s_max", d.s_max},
+                      {"peak_tau", {d.peak[0], d.peak[1], d.peak[2]}},
+                      {"peak_tau_after_transient", {d.peak_after[0], d.peak_after[1], d.peak_after[2]}}});
+  }
+  j["drones"] = drones;
+  return j;
+}
+
+}  // namespace shoal

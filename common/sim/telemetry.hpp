@@ -1,0 +1,41 @@
+#pragma once
+// telemetry.csv: one row per control step and drone (DESIGN.md, "Outputs of a
+// run"). Numbers are written with 17 significant digits, so a file read back
+// gives the exact doubles and two identical runs give identical files.
+
+#include <cstdio>
+#include <string>
+
+#include "control/onboard_controller.hpp"
+#include "model/vehicle_model.hpp"
+
+namespace shoal {
+
+struct TelemetryRow {
+  std::uint64_t step = 0;
+  double t_s = 0;
+  int id = 0;
+  VehicleState truth;
+  Vector3d tau_applied = Vector3d::Zero();
+  OnboardOutput out;  ///< command, terms, e_i, c_i, ‖Ŵ_i‖, S_i, scale, mode
+};
+
+class TelemetryWriter {
+ public:
+  /// Opens (truncates) path; throws std::runtime_error naming the path.
+  explicit TelemetryWriter(const std::string& path);
+  ~TelemetryWriter();
+  TelemetryWriter(const TelemetryWriter&) = delete;
+  TelemetryWriter& operator=(const TelemetryWriter&) = delete;
+
+  void Write(const TelemetryRow& row);
+  /// Flushes to disk (also done by the destructor).
+  void Flush();
+  static const char* Header();
+
+ private:
+  std::FILE* f_ = nullptr;
+  std::string path_;
+};
+
+}  // namespace shoal

@@ -1,0 +1,555 @@
+// Tests of the scenario loader (common/scenario): every file the project ships
+// loads, a fixture with every section is read field by field, and each class
+// of bad input is rejected with "<origin>:<line>: <field path>: <what>".
+
+#include "scenario/scenario.hpp"
+
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace shoal {
+namespace {
+
+namespace fs = std::filesystem;
+using Catch::Matchers::Contains;
+
+const std::string kOrigin = "inline.yaml";
+
+// A valid scenario without a reference path (5 lines) ...
+const std::string kHead =
+    "name: t\n"                                     // 1
+    "vehicles:\n"                                   // 2
+    "  - {id: 1, leader: true}\n"                   // 3
+    "  - {id: 2, offset: [0, 5]}\n"                 // 4
+    "graph: {reference: [1], senses: {2: [1]}}\n";  // 5
+// ... and with one (6 lines): text appended to kBase starts on line 7.
+const std::string kBase = kHead + "reference: {waypoints: [[0, 0], [10, 0]]}\n";
+
+std::string FixturePath(const std::string& name) {
+  return std::string(SHOAL_SCENARIO_FIXTURES) + "/" + name;
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+/// The ScenarioError message for a text that must not load ("" if it loads).
+std::string ErrorOf(const std::string& yaml, const std::string& origin = kOrigin) {
+  try {
+    ParseScenario(yaml, origin);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+struct BadCase {
+  std::string yaml;
+  int line;
+  std::string path;      // field path the message must name
+  std::string fragment;  // the complaint, with the offending value
+};
+
+/// Each case must fail with "inline.yaml:<line>: <path>: ...<fragment>...".
+void CheckRejected(const std::vector<BadCase>& cases) {
+  for (const BadCase& c : cases) {
+    INFO("YAML:\n" << c.yaml);
+    const std::string msg = ErrorOf(c.yaml);
+    REQUIRE_FALSE(msg.empty());
+    CHECK_THAT(msg, Contains(kOrigin + ":" + std::to_string(c.line) + ": " + c.path + ": "));
+    CHECK_THAT(msg, Contains(c.fragment));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("every scenario in deploy/scenarios loads", "[scenario]") {
+  std::vector<fs::path> files;
+  const fs::path dir = SHOAL_SCENARIOS_DIR;
+  if (fs::is_directory(dir)) {
+    for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+      if (e.is_regular_file() && e.path().extension() == ".yaml") files.push_back(e.path());
+    }
+  }
+  if (files.empty()) {
+    WARN("no .yaml files in " << dir.string() << "; nothing to check");
+    return;
+  }
+  for (const fs::path& f : files) {
+    INFO("file: " << f.string());
+    Scenario s;
+    REQUIRE_NOTHROW(s = LoadScenario(f.string()));
+    CHECK_FALSE(s.name.empty());
+    CHECK(s.source == f.string());
+    CHECK(s.SensesReference(s.LeaderId()));
+    CHECK(s.Steps() > 0);
+    CHECK(s.reference.waypoints.size() >= 2);
+  }
+}
+
+TEST_CASE("a file with every section is read field by field", "[scenario]") {
+  const std::string path = FixturePath("complete.yaml");
+  const Scenario s = LoadScenario(path);
+
+  CHECK(s.name == "fixture-complete");
+  CHECK(s.source == path);
+  CHECK(s.seed == 42);
+  CHECK(s.duration_s == 120.5);
+  CHECK(s.clock == ClockMode::kRealtime);
+  CHECK(s.rates.control_hz == 50.0);
+  CHECK(s.rates.camera_hz == 10.0);
+  CHECK(s.rates.integration_step_s == 0.002);
+  CHECK(s.rates.acoustic_hz == 1.0);
+  CHECK(s.model == "bluerov1-3dof");
+
+  CHECK(s.vehicle.mass_diag == Vector3d(13, 21, 0.2));
+  CHECK(s.vehicle.damping_diag == Vector3d(30, 140, 0.1));
+  CHECK(s.vehicle.tau_max == Vector3d(35, 18, 3.5));
+  // disturbance: {paper_eq33: false, current: [0.05, -0.02]}
+  CHECK_FALSE(s.disturbance.paper_eq33);
+  CHECK_FALSE(s.vehicle.unmodelled_dynamics);
+  CHECK_FALSE(s.vehicle.disturbance);
+  CHECK(s.disturbance.current == Vector2d(0.05, -0.02));
+  CHECK(s.vehicle.current_ned == Vector2d(0.05, -0.02));
+
+  REQUIRE(s.vehicles.size() == 4);
+  CHECK(s.vehicles[0].id == 1);
+  CHECK(s.vehicles[0].leader);
+  CHECK(s.vehicles[0].initial == Vector3d(6, 0, 1.5708));
+  CHECK(s.vehicles[0].initial_nu == Vector3d(0.1, 0, 0));
+  CHECK(s.vehicles[0].offset == Vector2d(8.660254, 0));
+  CHECK_FALSE(s.vehicles[1].leader);
+  CHECK(s.vehicles[1].initial_nu == Vector3d::Zero());
+  CHECK(s.vehicles[2].id == 3);  // block-style mapping
+  CHECK(s.vehicles[2].initial_nu == Vector3d(0, 0.05, -0.01));
+  CHECK(s.vehicles[2].offset == Vector2d(0, -5));
+  CHECK(s.vehicles[3].id == 7);
+  CHECK_FALSE(s.vehicles[3].leader);
+
+  CHECK(s.graph.reference == std::vector<int>{1});
+  REQUIRE(s.graph.senses.size() == 3);
+  CHECK(s.graph.senses.at(2) == std::vector<int>{1, 3});
+  CHECK(s.graph.senses.at(3) == std::vector<int>{1, 2});
+  CHECK(s.graph.senses.at(7) == std::vector<int>{3});
+
+  REQUIRE(s.reference.waypoints.size() == 4);
+  CHECK(s.reference.waypoints[0] == Vector2d(0, 6));
+  CHECK(s.reference.waypoints[3] == Vector2d(30, 6));
+  CHECK(s.reference.speed_mps == 0.25);
+  CHECK(s.reference.corner_radius_m == 1.5);
+
+  const ControllerParams& c = s.controller;
+  CHECK(c.q_diag == (Vector6d() << 2, 2, 1, 1, 1, 0.5).finished());
+  CHECK(c.basis.neurons == 12);
+  CHECK(c.basis.kind == BasisKind::kLogSigmoid);
+  CHECK(c.basis.width == 0.7);
+  CHECK(c.basis.kappa == 3.0);
+  CHECK(c.basis.input_scale == (Vector6d() << 4, 4, 1.5, 0.6, 0.6, 0.4).finished());
+  CHECK(c.gamma_c == 0.003);
+  CHECK(c.c0 == 1.2);
+  CHECK(c.c_min == 1.1);
+  CHECK(c.c_max == 2.5);
+  CHECK(c.gamma_w == 0.4);
+  CHECK(c.w_bound == Vector3d(12, 30, 0.5));
+  CHECK(c.w_epsilon == 0.2);
+  CHECK(c.gamma_s == 0.02);
+  CHECK(c.s_max == 0.6);
+  CHECK(c.robust_floor == 0.1);
+
+  CHECK_FALSE(s.collision_avoidance.enabled);
+  CHECK(s.collision_avoidance.d_in == 3.5);
+  CHECK(s.collision_avoidance.d_out == 6.5);
+  CHECK(s.collision_avoidance.sigma == 2.5);
+  CHECK(s.collision_avoidance.gain == 50.0);
+
+  REQUIRE(s.obstacles.size() == 2);
+  CHECK(s.obstacles[1].center == Vector2d(22, 13));
+  CHECK(s.obstacles[1].radius == 0.5);
+  CHECK(s.obstacle_avoidance.enabled);
+  CHECK(s.obstacle_avoidance.r_in == 11.0);
+  CHECK(s.obstacle_avoidance.clearance == 3.0);
+  CHECK(s.obstacle_avoidance.ramp_length == 5.5);
+
+  REQUIRE(s.passages.size() == 1);
+  CHECK(s.passages[0].start == Vector2d(10, 12));
+  CHECK(s.passages[0].end == Vector2d(20, 12));
+  CHECK(s.passages[0].width == 8.0);
+  CHECK(s.passages[0].delta == 2.0);
+
+  CHECK(s.formation.scale_rate == 0.04);
+  CHECK(s.formation.passage_lookahead == 9.0);
+  CHECK(s.formation.passage_exit_margin == 2.5);
+
+  CHECK(s.sensors.camera.range_m == 35.0);
+  CHECK(s.sensors.camera.fov_deg == 270.0);
+  CHECK(s.sensors.camera.noise_pos_m == 0.05);
+  CHECK(s.sensors.camera.noise_psi_rad == 0.01);
+  CHECK(s.sensors.camera.noise_vel_mps == 0.02);
+  CHECK(s.sensors.sonar_range_m == 25.0);
+  CHECK(s.sensors.passage_range_m == 28.0);
+}
+
+TEST_CASE("Scenario accessors", "[scenario]") {
+  const Scenario s = LoadScenario(FixturePath("complete.yaml"));
+
+  CHECK(s.LeaderId() == 1);
+  CHECK(s.Vehicle(3).offset == Vector2d(0, -5));
+  CHECK(&s.Vehicle(7) == &s.vehicles[3]);
+  CHECK_THROWS_AS(s.Vehicle(99), std::out_of_range);
+  CHECK_THROWS_WITH(s.Vehicle(99), Contains("99"));
+
+  CHECK(s.Senses(2) == std::vector<int>{1, 3});
+  CHECK(s.Senses(1).empty());  // the leader senses nobody
+  CHECK(s.SensesReference(1));
+  CHECK_FALSE(s.SensesReference(2));
+
+  CHECK(s.ControlPeriod() == Approx(0.02));
+  CHECK(s.Steps() == 6025);  // llround(120.5 s · 50 Hz)
+}
+
+TEST_CASE("a minimal file keeps the struct defaults", "[scenario]") {
+  const Scenario s = ParseScenario(kBase, kOrigin);
+  const Scenario d;
+  CHECK(s.source == kOrigin);
+  CHECK(s.seed == d.seed);
+  CHECK(s.duration_s == d.duration_s);
+  CHECK(s.clock == ClockMode::kLockstep);
+  CHECK(s.rates.control_hz == d.rates.control_hz);
+  CHECK(s.rates.integration_step_s == d.rates.integration_step_s);
+  CHECK(s.vehicle.mass_diag == d.vehicle.mass_diag);
+  CHECK(s.vehicle.unmodelled_dynamics);  // paper_eq33 defaults to true
+  CHECK(s.vehicle.disturbance);
+  CHECK(s.controller.gamma_c == d.controller.gamma_c);
+  CHECK(s.controller.basis.neurons == d.controller.basis.neurons);
+  CHECK(s.controller.basis.kind == BasisKind::kGaussian);
+  CHECK(s.collision_avoidance.d_out == d.collision_avoidance.d_out);
+  CHECK(s.obstacles.empty());
+  CHECK(s.passages.empty());
+  CHECK(s.sensors.camera.fov_deg == d.sensors.camera.fov_deg);
+  CHECK(s.Steps() == 22000);  // 220 s at 100 Hz
+}
+
+TEST_CASE("accepted edge values", "[scenario]") {
+  // A step that divides the control period only to within rounding.
+  CHECK_NOTHROW(ParseScenario(
+      kBase + "rates: {control_hz: 30, camera_hz: 30, integration_step_s: 0.000333333333333}\n",
+      kOrigin));
+  // A relay chain 3 -> 2 -> 1 reaches the reference; fov 360 is allowed.
+  CHECK_NOTHROW(
+      ParseScenario("name: chain\n"
+                    "vehicles: [{id: 1, leader: true}, {id: 2}, {id: 3}]\n"
+                    "graph: {reference: [1], senses: {3: [2], 2: [1], 1: [2]}}\n"
+                    "reference: {waypoints: [[0, 0], [5, 5]], corner_radius_m: 0}\n"
+                    "sensors: {camera: {fov_deg: 360}}\n"
+                    "channel: {}\n",
+                    kOrigin));
+}
+
+TEST_CASE("controller.w_bound takes one number for all three axes", "[scenario]") {
+  const Scenario s = ParseScenario(kBase + "controller: {w_bound: 4}\n", kOrigin);
+  CHECK(s.controller.w_bound == Vector3d(4, 4, 4));
+  CheckRejected({
+      {kBase + "controller: {w_bound: [1, 2]}\n", 7, "controller.w_bound",
+       "expected a list of 3 numbers, got 2 numbers"},
+      {kBase + "controller: {w_bound: [1, 0, 2]}\n", 7, "controller.w_bound[1]",
+       "must be > 0, got 0"},
+      {kBase + "controller: {w_bound: -1}\n", 7, "controller.w_bound[0]", "must be > 0, got -1"},
+  });
+}
+
+TEST_CASE("a missing or unreadable file is reported with its path", "[scenario]") {
+  const std::string missing = FixturePath("does-not-exist.yaml");
+  CHECK_THROWS_AS(LoadScenario(missing), ScenarioError);
+  CHECK_THROWS_WITH(LoadScenario(missing), Contains(missing) && Contains("cannot open"));
+
+  const std::string dir = SHOAL_SCENARIO_FIXTURES;
+  CHECK_THROWS_WITH(LoadScenario(dir), Contains(dir) && Contains("directory"));
+}
+
+TEST_CASE("YAML syntax errors name the file and line", "[scenario]") {
+  const std::string path = FixturePath("bad_syntax.yaml");
+  CHECK_THROWS_WITH(LoadScenario(path),
+                    Contains(path + ":5: YAML syntax error") && Contains("end of map not found"));
+
+  CHECK_THAT(ErrorOf("name: t\nvehicles:\n  - {id: 1, leader: true}\n bad: indent\n"),
+             Contains("inline.yaml:4: YAML syntax error"));
+  CHECK_THAT(ErrorOf("name: [t]]\n"), Contains("inline.yaml:1: YAML syntax error"));
+  CHECK_THAT(ErrorOf(""), Contains("inline.yaml:1: the document is empty"));
+  CHECK_THAT(ErrorOf("# just a comment\n"), Contains("inline.yaml:1: the document is empty"));
+  CHECK_THAT(ErrorOf("- a\n- b\n"), Contains("inline.yaml:1: expected a mapping, got a list"));
+  CHECK_THAT(ErrorOf(kBase + "---\nname: second\n"),
+             Contains("inline.yaml:8: more than one YAML document"));
+}
+
+TEST_CASE("a truncated file is rejected", "[scenario]") {
+  const std::string path = FixturePath("complete.yaml");
+  const std::string text = ReadText(path);
+  const auto line_at = [&](std::size_t pos) {
+    return 1 + static_cast<int>(std::count(text.begin(), text.begin() + pos, '\n'));
+  };
+
+  SECTION("cut inside a flow list") {
+    const std::size_t cut = text.find("[0, 12]") + 4;  // "... [[0, 6], [0, 1"
+    REQUIRE(cut > 4);
+    CHECK_THAT(ErrorOf(text.substr(0, cut), path),
+               Contains(path + ":" + std::to_string(line_at(cut)) + ": YAML syntax error") &&
+                   Contains("end of sequence flow not found"));
+  }
+  SECTION("cut inside a block list item") {
+    const std::size_t cut = text.find("initial: [0, 3") + 14;  // vehicles[2], mid-list
+    REQUIRE(cut > 14);
+    CHECK_THAT(ErrorOf(text.substr(0, cut), path),
+               Contains(path + ":" + std::to_string(line_at(cut)) + ": YAML syntax error"));
+  }
+  SECTION("cut right after a list dash") {
+    const std::size_t dash = text.find("  - {id: 7");
+    REQUIRE(dash != std::string::npos);
+    const std::size_t cut = dash + 4;  // "  - " and nothing after it
+    CHECK_THAT(ErrorOf(text.substr(0, cut), path),
+               Contains(path + ":" + std::to_string(line_at(dash)) +
+                        ": vehicles[3]: expected a mapping, got null"));
+  }
+  SECTION("cut between two complete sections") {
+    // graph.reference is then empty; the error points at the document's first key.
+    const std::size_t cut = text.find("graph:");
+    const int first_key_line = line_at(text.find("name:"));
+    CHECK_THAT(ErrorOf(text.substr(0, cut), path),
+               Contains(path + ":" + std::to_string(first_key_line) + ": graph.reference: "));
+  }
+}
+
+TEST_CASE("unknown and duplicate keys are rejected at every level", "[scenario]") {
+  CheckRejected({
+      {kBase + "nmae: x\n", 7, "nmae", "unknown key 'nmae'"},
+      {kBase + "controller: {gama_c: 0.1}\n", 7, "controller.gama_c",
+       "unknown key 'gama_c' (known keys: q_diag, neurons"},
+      {kBase + "sensors:\n  camera: {fov: 90}\n", 8, "sensors.camera.fov", "unknown key 'fov'"},
+      {kBase + "passages:\n  - {start: [0, 0], end: [1, 0], length: 3}\n", 8, "passages[0].length",
+       "unknown key"},
+      {kBase + "rates: {control_rate: 10}\n", 7, "rates.control_rate", "unknown key"},
+      {"name: t\nvehicles:\n  - {id: 1, leader: true}\n  - {id: 2, ofset: [0, 5]}\n", 4,
+       "vehicles[1].ofset", "unknown key 'ofset'"},
+      {"name: t\nvehicles: [{id: 1, leader: true}]\ngraph:\n  refrence: [1]\n", 4, "graph.refrence",
+       "unknown key"},
+      {kBase + "seed: 1\nseed: 2\n", 8, "seed", "duplicate key"},
+      {kBase + "controller:\n  kappa: 1\n  kappa: 2\n", 9, "controller.kappa", "duplicate key"},
+  });
+}
+
+TEST_CASE("values of the wrong type or shape are rejected", "[scenario]") {
+  CheckRejected({
+      {kBase + "duration_s: abc\n", 7, "duration_s", "expected a number, got 'abc'"},
+      {kBase + "duration_s: \"220\"\n", 7, "duration_s",
+       "expected a number, got the quoted string '220'"},
+      {kBase + "duration_s: 12abc\n", 7, "duration_s", "expected a number, got '12abc'"},
+      {kBase + "seed: -1\n", 7, "seed", "expected a non-negative integer, got '-1'"},
+      {kBase + "controller: {neurons: 2.5}\n", 7, "controller.neurons",
+       "expected an integer, got '2.5'"},
+      {kBase + "rates: [100, 20]\n", 7, "rates", "expected a mapping, got a list"},
+      {kBase + "rates:\n", 7, "rates", "expected a mapping, got null"},
+      {kBase + "name2: x\n", 7, "name2", "unknown key"},
+      {kBase + "clock: fast\n", 7, "clock", "expected one of lockstep | realtime, got 'fast'"},
+      {kBase + "controller: {basis: rbf}\n", 7, "controller.basis",
+       "expected one of gaussian | log-sigmoid, got 'rbf'"},
+      {kBase + "obstacles: {center: [1, 2]}\n", 7, "obstacles", "expected a list, got a mapping"},
+      {kBase + "obstacles: [{radius: 1}]\n", 7, "obstacles[0].center",
+       "required key 'center' is missing"},
+      {kBase + "channel: lossy\n", 7, "channel", "expected a mapping, got 'lossy'"},
+      {kBase + "vehicle: {mass: [1, 2, 3, 4]}\n", 7, "vehicle.mass",
+       "expected a list of 3 numbers, got 4 numbers"},
+      {kBase + "controller: {q_diag: 1}\n", 7, "controller.q_diag",
+       "expected a list of 6 numbers, got '1'"},
+      {kBase + "disturbance: {paper_eq33: yes}\n", 7, "disturbance.paper_eq33",
+       "expected true or false, got 'yes'"},
+      {"name: [a, b]\nvehicles: []\n", 1, "name", "expected a string, got a list"},
+      {"name: t\nvehicles:\n  - {id: 1, leader: true, initial: 5}\n", 3, "vehicles[0].initial",
+       "expected a list of 3 numbers, got '5'"},
+      {"name: t\nvehicles:\n  - {id: 1, leader: true}\n  - {id: 2, initial: [1, 2]}\n", 4,
+       "vehicles[1].initial", "expected a list of 3 numbers, got 2 numbers"},
+      {"name: t\nvehicles:\n  - {id: 1, leader: true}\n  - {id: 2, initial: [1, x, 0]}\n", 4,
+       "vehicles[1].initial[1]", "expected a number, got 'x'"},
+      {"name: t\nvehicles:\n  - {id: one, leader: true}\n", 3, "vehicles[0].id",
+       "expected an integer, got 'one'"},
+      {"name: t\nvehicles:\n  - {id: 1, leader: 1}\n", 3, "vehicles[0].leader",
+       "expected true or false, got '1'"},
+      {"name: t\nvehicles: [{id: 1, leader: true}]\ngraph: {senses: {1: 2}}\n", 3, "graph.senses.1",
+       "expected a list, got '2'"},
+      {kHead + "reference:\n  waypoints:\n    - [0, 0]\n    - [1]\n", 9, "reference.waypoints[1]",
+       "expected a list of 2 numbers, got 1 number"},
+  });
+}
+
+TEST_CASE("non-finite numbers are rejected", "[scenario]") {
+  CheckRejected({
+      {kBase + "duration_s: .nan\n", 7, "duration_s", "expected a finite number, got .nan"},
+      {kBase + "controller: {gamma_c: .inf}\n", 7, "controller.gamma_c",
+       "expected a finite number, got .inf"},
+      {kBase + "disturbance:\n  current: [0, -.Inf]\n", 8, "disturbance.current[1]",
+       "expected a finite number, got -.Inf"},
+      {kBase + "rates: {control_hz: nan}\n", 7, "rates.control_hz", "expected a finite number"},
+      {kBase + "rates: {control_hz: 1e999}\n", 7, "rates.control_hz", "number out of range: 1e999"},
+      {"name: t\nvehicles:\n  - {id: 1, leader: true,\n     initial: [0, 0, .NaN]}\n", 4,
+       "vehicles[0].initial[2]", "expected a finite number, got .NaN"},
+  });
+}
+
+TEST_CASE("out-of-range values are rejected with the value", "[scenario]") {
+  CheckRejected({
+      {kBase + "duration_s: 0\n", 7, "duration_s", "must be > 0, got 0"},
+      {kBase + "rates: {control_hz: -10}\n", 7, "rates.control_hz", "must be > 0, got -10"},
+      {kBase + "rates: {acoustic_hz: 0}\n", 7, "rates.acoustic_hz", "must be > 0, got 0"},
+      {kBase + "rates: {camera_hz: 200}\n", 7, "rates.camera_hz",
+       "200 Hz exceeds control_hz 100 Hz"},
+      {kBase + "rates: {integration_step_s: 0.003}\n", 7, "rates.integration_step_s",
+       "0.003 s does not divide the control period 0.01 s"},
+      {kBase + "rates: {integration_step_s: 0.02}\n", 7, "rates.integration_step_s",
+       "does not divide"},
+      {kBase + "model: remus-6dof\n", 7, "model", "unsupported model 'remus-6dof'"},
+      {kBase + "vehicle: {mass: [0, 20, 0.1]}\n", 7, "vehicle.mass[0]", "must be > 0, got 0"},
+      {kBase + "vehicle: {damping: [1, -2, 0]}\n", 7, "vehicle.damping[1]", "must be >= 0, got -2"},
+      {"name: t\nvehicles:\n  - {id: 0, leader: true}\n", 3, "vehicles[0].id",
+       "must be >= 1, got 0"},
+      {kHead + "reference: {waypoints: [[0, 0], [10, 0]], speed_mps: 0}\n", 6,
+       "reference.speed_mps", "must be > 0, got 0"},
+      {kHead + "reference: {waypoints: [[0, 0], [1, 0]], corner_radius_m: -1}\n", 6,
+       "reference.corner_radius_m", "must be >= 0, got -1"},
+      {kHead + "reference: {waypoints: [[0, 0]]}\n", 6, "reference.waypoints",
+       "needs at least 2 waypoints, got 1"},
+      {kHead + "reference:\n  waypoints:\n    - [0, 0]\n    - [0, 0]\n", 9,
+       "reference.waypoints[1]", "[0, 0] repeats the previous waypoint"},
+      {kBase + "controller: {neurons: 0}\n", 7, "controller.neurons", "must be in [1, 64], got 0"},
+      {kBase + "controller: {neurons: 65}\n", 7, "controller.neurons",
+       "must be in [1, 64], got 65"},
+      {kBase + "controller: {q_diag: [1, 1, 1, 1, 0, 1]}\n", 7, "controller.q_diag[4]",
+       "must be > 0, got 0"},
+      {kBase + "controller: {robust_floor: 1.5}\n", 7, "controller.robust_floor",
+       "must be in (0, 1], got 1.5"},
+      {kBase + "controller: {robust_floor: 0}\n", 7, "controller.robust_floor",
+       "must be in (0, 1], got 0"},
+      {kBase + "controller: {w_epsilon: 0}\n", 7, "controller.w_epsilon",
+       "must be in (0, 1], got 0"},
+      {kBase + "controller: {gamma_w: -0.5}\n", 7, "controller.gamma_w", "must be >= 0, got -0.5"},
+      {kBase + "controller: {c_min: 3}\n", 7, "controller.c_min", "3 exceeds c_max 2"},
+      {kBase + "controller: {c0: 2.5}\n", 7, "controller.c0", "must be in [1, 2], got 2.5"},
+      // c0 keeps its default 1, now below c_min: reported at the section.
+      {kBase + "\ncontroller: {c_min: 1.5}\n", 8, "controller.c0", "must be in [1.5, 2], got 1"},
+      {kBase + "collision_avoidance: {d_in: 7, d_out: 7}\n", 7, "collision_avoidance.d_in",
+       "must be less than d_out, got d_in 7 >= d_out 7"},
+      {kBase + "collision_avoidance: {d_in: 0}\n", 7, "collision_avoidance.d_in",
+       "must be > 0, got 0"},
+      {kBase + "collision_avoidance: {d_in: -1}\n", 7, "collision_avoidance.d_in",
+       "must be > 0, got -1"},
+      {kBase + "collision_avoidance: {sigma: 0}\n", 7, "collision_avoidance.sigma",
+       "must be > 0, got 0"},
+      {kBase + "obstacles:\n  - {center: [1, 1]}\n  - {center: [5, 5], radius: 0}\n", 9,
+       "obstacles[1].radius", "must be > 0, got 0"},
+      {kBase + "obstacle_avoidance: {ramp_length: 0}\n", 7, "obstacle_avoidance.ramp_length",
+       "must be > 0, got 0"},
+      {kBase + "passages: [{start: [5, 0], end: [5, 0]}]\n", 7, "passages[0].end",
+       "[5, 0] coincides with start [5, 0]"},
+      {kBase + "passages: [{start: [0, 0], end: [5, 0], width: 2, delta: 2}]\n", 7,
+       "passages[0].width", "must exceed delta, got width 2 <= delta 2"},
+      {kBase + "formation: {scale_rate: 0}\n", 7, "formation.scale_rate", "must be > 0, got 0"},
+      {kBase + "sensors: {camera: {fov_deg: 0}}\n", 7, "sensors.camera.fov_deg",
+       "must be in (0, 360], got 0"},
+      {kBase + "sensors: {camera: {fov_deg: 361}}\n", 7, "sensors.camera.fov_deg",
+       "must be in (0, 360], got 361"},
+      {kBase + "sensors: {camera: {noise_pos_m: -0.1}}\n", 7, "sensors.camera.noise_pos_m",
+       "must be >= 0, got -0.1"},
+      {kBase + "sensors: {sonar_range_m: 0}\n", 7, "sensors.sonar_range_m", "must be > 0, got 0"},
+  });
+}
+
+TEST_CASE("vehicles must be listed, with unique ids", "[scenario]") {
+  CheckRejected({
+      {"name: t\nvehicles: []\n", 2, "vehicles", "the list is empty"},
+      {"name: t\nseed: 3\n", 1, "vehicles", "required key 'vehicles' is missing"},
+      {"seed: 3\nvehicles: [{id: 1, leader: true}]\n", 1, "name", "required key 'name' is missing"},
+      {"name: ''\nvehicles: [{id: 1, leader: true}]\n", 1, "name", "must not be empty"},
+      {"name: t\nvehicles:\n  - {id: 1, leader: true}\n  - {offset: [0, 5]}\n", 4, "vehicles[1].id",
+       "required key 'id' is missing"},
+      {"name: t\nvehicles:\n  - {id: 1, leader: true}\n  - {id: 2}\n  - {id: 2}\n", 5,
+       "vehicles[2].id", "duplicate id 2 (also vehicles[1], line 4)"},
+  });
+}
+
+TEST_CASE("exactly one vehicle is the leader", "[scenario]") {
+  CheckRejected({
+      {"name: t\nvehicles:\n  - {id: 1}\n  - {id: 2}\n", 2, "vehicles",
+       "no vehicle has leader: true"},
+      {"name: t\nvehicles:\n  - {id: 1, leader: true}\n  - {id: 2, leader: false}\n"
+       "  - {id: 3, leader: true}\n",
+       5, "vehicles[2].leader", "more than one leader: vehicles 1 and 3"},
+  });
+}
+
+TEST_CASE("the graph refers only to known vehicles, never to itself", "[scenario]") {
+  CheckRejected({
+      {kHead + "graph2: {}\n", 6, "graph2", "unknown key"},
+      {"name: t\nvehicles: [{id: 1, leader: true}, {id: 2}]\n"
+       "graph:\n  reference: [1]\n  senses:\n    2: [1]\n    9: [1]\n",
+       7, "graph.senses.9", "unknown vehicle id 9"},
+      {"name: t\nvehicles: [{id: 1, leader: true}, {id: 2}]\n"
+       "graph:\n  reference: [1]\n  senses:\n    2: [1, 5]\n",
+       6, "graph.senses.2[1]", "unknown vehicle id 5"},
+      {"name: t\nvehicles: [{id: 1, leader: true}, {id: 2}]\n"
+       "graph:\n  reference: [1, 4]\n",
+       4, "graph.reference[1]", "unknown vehicle id 4"},
+      {"name: t\nvehicles: [{id: 1, leader: true}, {id: 2}]\n"
+       "graph:\n  reference: [1]\n  senses:\n    2: [1, 2]\n",
+       6, "graph.senses.2[1]", "vehicle 2 cannot sense itself"},
+      {"name: t\nvehicles: [{id: 1, leader: true}, {id: 2}]\n"
+       "graph:\n  reference: [1]\n  senses:\n    2: [1, 1]\n",
+       6, "graph.senses.2[1]", "vehicle 1 listed twice"},
+      {"name: t\nvehicles: [{id: 1, leader: true}, {id: 2}]\n"
+       "graph:\n  reference: [1]\n  senses:\n    2: [1]\n    02: [1]\n",
+       7, "graph.senses.02", "vehicle 2 is listed twice"},
+  });
+}
+
+TEST_CASE("graph.reference is exactly the leader", "[scenario]") {
+  CheckRejected({
+      {"name: t\nvehicles: [{id: 1, leader: true}, {id: 2}]\ngraph: {reference: [2]}\n", 3,
+       "graph.reference",
+       "must be exactly [1] (the leader; only it senses the reference), got [2]"},
+      {"name: t\nvehicles: [{id: 1, leader: true}, {id: 2}]\ngraph: {reference: [1, 2]}\n", 3,
+       "graph.reference", "must be exactly [1]"},
+      {"name: t\nvehicles: [{id: 1, leader: true}, {id: 2}]\ngraph: {reference: []}\n", 3,
+       "graph.reference", "got []"},
+      // No graph section at all: reported at the top of the document.
+      {"\nname: t\nvehicles: [{id: 1, leader: true}]\n", 2, "graph.reference", "got []"},
+  });
+}
+
+TEST_CASE("every vehicle reaches the reference through the sensing graph", "[scenario]") {
+  const std::string vehicles =
+      "name: t\nvehicles: [{id: 1, leader: true}, {id: 2}, {id: 3}, {id: 4}]\n";
+  // 3 and 4 only sense each other: no information from the leader reaches them.
+  const std::string island = ErrorOf(vehicles +
+                                     "graph:\n  reference: [1]\n"
+                                     "  senses: {2: [1], 3: [4], 4: [3]}\n");
+  CHECK_THAT(island, Contains("inline.yaml:3: graph: vehicles [3, 4] cannot reach the reference"));
+  // Information flows j -> i when i senses j: 1 sensing 2 does not help 2.
+  const std::string backwards =
+      ErrorOf(vehicles + "graph: {reference: [1], senses: {1: [2], 3: [1], 4: [3]}}\n");
+  CHECK_THAT(backwards, Contains("inline.yaml:3: graph: vehicle [2] cannot reach the reference"));
+  // A vehicle with no senses entry is cut off.
+  const std::string silent =
+      ErrorOf(vehicles + "graph: {reference: [1], senses: {2: [1], 3: [2]}}\n");
+  CHECK_THAT(silent, Contains("graph: vehicle [4] cannot reach"));
+  // Reached through a relay 4 -> 3 -> 2 -> 1: no error from the graph
+  // (the missing reference path is the next complaint).
+  const std::string relay =
+      ErrorOf(vehicles + "graph: {reference: [1], senses: {2: [1], 3: [2], 4: [3]}}\n");
+  CHECK_THAT(relay, Contains("reference.waypoints: needs at least 2 waypoints"));
+}
+
+}  // namespace shoal
