@@ -25,7 +25,10 @@ enum class BasisKind { kGaussian, kLogSigmoid };
 struct BasisParams {
   BasisKind kind = BasisKind::kGaussian;
   int neurons = 10;  ///< s (paper: 10)
-  double width = 0.6;  ///< b, Gaussian width in normalised units
+  /// b, Gaussian width in normalised units. Broad (2) so that some neurons
+  /// are active over the whole operating range, including the large errors
+  /// of the initial convergence; narrow widths leave the network silent there.
+  double width = 2.0;
   double kappa = 2.0;  ///< κ, log-sigmoid slope (paper: 2)
   /// Normalisation of the 6 network inputs (e_x m, e_y m, e_psi rad, u m/s,
   /// v m/s, r rad/s).
@@ -41,12 +44,15 @@ struct ControllerParams {
   double c_min = 1.0;      ///< projection bounds of c_i
   double c_max = 2.0;
 
-  double gamma_w = 0.5;   ///< Γ_W, weight adaptation rate (eq. 18)
-  /// θ_M per column of Ŵ, i.e. per output axis (surge N, sway N, yaw N·m)
-  /// (eq. 19–21 allow one bound function per column). Sized for what the
-  /// network must learn: the damping D·nu at cruise, 28.27·0.2 ≈ 6 N in surge,
-  /// up to 134.74·0.15 ≈ 20 N in sway, < 0.1 N·m in yaw.
-  Vector3d w_bound{10.0, 25.0, 0.3};
+  double gamma_w = 5.0;   ///< Γ_W, weight adaptation rate (eq. 18)
+  /// θ_M per column of Ŵ, i.e. per output axis (surge, sway, yaw) (eq. 19–21
+  /// allow one bound function per column). The network must learn the damping
+  /// D·ν, which the double-integrator design of eq. 9 leaves out (28.27·0.2 ≈
+  /// 6 N in surge at cruise). Since |u_NN,k| ≤ θ_M,k·√(1+ε)·‖phi‖ ≤ θ_M,k·√(1.1·s),
+  /// the bound also keeps the network from winding up past the thrusters:
+  /// sway 5.5·√11 ≈ 18 N under the 20 N limit, surge 10·√11 ≈ 33 N under 40 N,
+  /// yaw 0.3·√11 ≈ 1 N·m.
+  Vector3d w_bound{10.0, 5.5, 0.3};
   double w_epsilon = 0.1; ///< ε_θ, projection tolerance (eq. 21)
 
   double gamma_s = 0.01;       ///< Γ_S (eq. 24)
@@ -65,7 +71,7 @@ struct CollisionAvoidanceParams {
   /// Gain on eq. 27 (N per unit of phi). Eq. 27 as printed yields at most
   /// 1/(2√σ) ≈ 0.29 N, negligible beside the formation force; the gain makes it
   /// effective (DESIGN, "Where the paper's literal numbers do not work").
-  double gain = 60.0;
+  double gain = 300.0;
 
   void Validate() const;
 };

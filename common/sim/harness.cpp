@@ -111,7 +111,15 @@ HarnessResult RunHarness(const Scenario& s, const HarnessOptions& opt) {
       }
       if (vt.id == s.LeaderId()) {
         if (outs[i].detour_active != detour_was)
-          log(t, outs[i].detour_active ? "leader: obstacle detour begins" : "leader: detour ends");
+        {
+          const Detour& dt = drones[i]->detour();
+          log(t, outs[i].detour_active
+                     ? fmt::format("leader: obstacle detour begins (obstacle at ({:.2f}, {:.2f}), "
+                                   "shift {:+.2f} m, ramps s = [{:.1f}, {:.1f}] and [{:.1f}, {:.1f}] m)",
+                                   dt.obstacle.x(), dt.obstacle.y(), dt.shift, dt.s_begin,
+                                   dt.s_full, dt.s_release, dt.s_end)
+                     : std::string("leader: detour ends"));
+        }
         detour_was = outs[i].detour_active;
         const double sc = outs[i].formation_scale;
         if ((sc < 1.0) != (scale_was < 1.0))

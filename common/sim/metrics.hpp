@@ -30,7 +30,9 @@ struct MetricsOptions {
   double convergence_tolerance_m = 0.5;  ///< |d_ij − desired| for "converged"
   double settle_after_change_s = 10.0;   ///< skip this long after a shape change
   double collision_distance_m = 0.5;     ///< the vehicles' size (length 0.483 m)
-  double transient_s = 10.0;             ///< "after the first seconds" for peak forces
+  /// Peak forces are also reported after this time: the initial convergence
+  /// (about 30 s on the paper mission), when sway is at its limit.
+  double transient_s = 30.0;
 };
 
 class RunMetrics {
