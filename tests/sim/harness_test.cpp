@@ -1,0 +1,175 @@
+// The paper's results, reproduced by the in-process closed loop on the
+// shipped scenarios (deploy/scenarios). Tolerances are explained at each
+// assertion; the README's table lists the measured values.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <map>
+#include <vector>
+
+#include "scenario/scenario.hpp"
+#include "sim/harness.hpp"
+
+using namespace shoal;
+
+namespace {
+
+Scenario Load(const std::string& name) {
+  return LoadScenario(std::string(SHOAL_SCENARIOS_DIR) + "/" + name + ".yaml");
+}
+
+struct Trace {
+  // per step: positions of every drone in scenario order
+  std::vector<double> t;
+  std::vector<std::vector<Vector2d>> p;
+  std::vector<std::vector<Vector3d>> tau;
+  std::vector<std::vector<double>> c, w, s;
+};
+
+Trace Record(const Scenario& sc, nlohmann::json* summary = nullptr) {
+  Trace tr;
+  const size_t n = sc.vehicles.size();
+  HarnessOptions opt;
+  opt.on_row = [&](const TelemetryRow& r) {
+    if (tr.t.empty() || tr.t.back() != r.t_s) {
+      tr.t.push_back(r.t_s);
+      tr.p.emplace_back();
+      tr.tau.emplace_back();
+      tr.c.emplace_back();
+      tr.w.emplace_back();
+      tr.s.emplace_back();
+    }
+    tr.p.back().push_back(r.truth.eta.head<2>());
+    tr.tau.back().push_back(r.out.tau);
+    tr.c.back().push_back(r.out.terms.c);
+    tr.w.back().push_back(r.out.terms.w_norm);
+    tr.s.back().push_back(r.out.terms.s);
+  };
+  const HarnessResult res = RunHarness(sc, opt);
+  if (summary) *summary = res.summary;
+  REQUIRE(tr.p.back().size() == n);
+  return tr;
+}
+
+/// Largest |d_ij − desired_ij| over all pairs at step k.
+double MaxPairError(const Trace& tr, size_t k, double desired) {
+  double m = 0;
+  const auto& p = tr.p[k];
+  for (size_t a = 0; a < p.size(); ++a)
+    for (size_t b = a + 1; b < p.size(); ++b) m = std::max(m, std::abs((p[a] - p[b]).norm() - desired));
+  return m;
+}
+
+double MinPair(const Trace& tr) {
+  double m = 1e9;
+  for (const auto& p : tr.p)
+    for (size_t a = 0; a < p.size(); ++a)
+      for (size_t b = a + 1; b < p.size(); ++b) m = std::min(m, (p[a] - p[b]).norm());
+  return m;
+}
+
+size_t StepAt(const Trace& tr, double t) {
+  size_t k = 0;
+  while (k + 1 < tr.t.size() && tr.t[k] < t - 1e-9) ++k;
+  return k;
+}
+
+}  // namespace
+
+TEST_CASE("paper formation: pairwise distances converge to 10 m and hold", "[harness][paper]") {
+  nlohmann::json sum;
+  const Trace tr = Record(Load("paper-formation"), &sum);
+  // Paper: the triangle forms within about 30 s (Figure 7d). Here sway is
+  // limited to 20 N (0.15 m/s against 134.74 N·s/m of damping), and the
+  // pairs are all within 0.5 m from 34 s on; 40 s leaves room for noise-free
+  // numeric differences across compilers.
+  REQUIRE(sum["converged_time_s"].is_number());
+  CHECK(sum["converged_time_s"].get<double>() < 40.0);
+  for (size_t k = StepAt(tr, 40.0); k < tr.t.size(); ++k) REQUIRE(MaxPairError(tr, k, 10.0) < 0.5);
+  // Holding while tracking: after 60 s the error stays within 0.1 m.
+  for (size_t k = StepAt(tr, 60.0); k < tr.t.size(); ++k) REQUIRE(MaxPairError(tr, k, 10.0) < 0.1);
+  CHECK(sum["collisions"].get<int>() == 0);
+}
+
+TEST_CASE("complete mission: passage at h - delta, recovery, obstacle clearance, bounded adaptation",
+          "[harness][paper]") {
+  const Scenario sc = Load("paper-complete");
+  nlohmann::json sum;
+  const Trace tr = Record(sc, &sum);
+
+  // Narrow area (h = 8, Δ = 2): every pair inside the passage at 6 ± 0.5 m.
+  REQUIRE(sum["passage_pair_distance_m"].is_object());
+  CHECK(sum["passage_pair_distance_m"]["min"].get<double>() > 5.5);
+  CHECK(sum["passage_pair_distance_m"]["max"].get<double>() < 6.5);
+  // ... and back to 10 m after it (the last 15 s of the mission).
+  for (size_t k = StepAt(tr, 205.0); k < tr.t.size(); ++k) REQUIRE(MaxPairError(tr, k, 10.0) < 0.5);
+
+  // Bézier detour: the paper reports > 2.8 m of clearance.
+  CHECK(sum["min_obstacle_distance_m"].get<double>() > 2.8);
+  CHECK(sum["detour"].is_object());
+  CHECK(sum["collisions"].get<int>() == 0);
+
+  // Adaptation bounded for the whole mission: c in [c_min, c_max], every
+  // column of Ŵ within θ_M√(1+ε) (so ‖Ŵ‖_F within the root of the sum of
+  // squares), S within s_max.
+  const ControllerParams& cp = sc.controller;
+  const double w_max = std::sqrt(1.0 + cp.w_epsilon) * cp.w_bound.norm();
+  for (size_t k = 0; k < tr.t.size(); ++k) {
+    for (size_t i = 0; i < tr.c[k].size(); ++i) {
+      REQUIRE(tr.c[k][i] >= cp.c_min - 1e-12);
+      REQUIRE(tr.c[k][i] <= cp.c_max + 1e-12);
+      REQUIRE(tr.w[k][i] <= w_max + 1e-9);
+      REQUIRE(tr.s[k][i] <= cp.s_max + 1e-12);
+    }
+  }
+  // Commanded forces within the thruster limits after the initial
+  // convergence (30 s), for the rest of the mission.
+  for (size_t k = StepAt(tr, 30.0); k < tr.t.size(); ++k) {
+    for (const Vector3d& tau : tr.tau[k]) {
+      for (int a = 0; a < 3; ++a) REQUIRE(std::abs(tau[a]) <= sc.vehicle.tau_max[a]);
+    }
+  }
+}
+
+TEST_CASE("obstacle: the detour clears it, the plain path does not", "[harness][paper]") {
+  nlohmann::json with, without;
+  Record(Load("paper-obstacle"), &with);
+  Record(Load("paper-obstacle-no-detour"), &without);
+  // Paper (Figure A3): > 2.8 m with the detour; 0.5 m on the plain path. With
+  // the stated geometry the plain path passes about 2 m from it (DESIGN.md).
+  CHECK(with["min_obstacle_distance_m"].get<double>() > 2.8);
+  CHECK(without["min_obstacle_distance_m"].get<double>() < 2.5);
+}
+
+TEST_CASE("collision avoidance: crossing drones keep 0.9 d_in only with the term", "[harness]") {
+  const Scenario with_ca = Load("crossing");
+  const Trace a = Record(with_ca);
+  const Trace b = Record(Load("crossing-no-ca"));
+  CHECK(MinPair(b) < 1.5);
+  CHECK(MinPair(a) >= 0.9 * with_ca.collision_avoidance.d_in);
+}
+
+TEST_CASE("collision avoidance on the paper's own initial states", "[harness][paper]") {
+  nlohmann::json without, with;
+  Record(Load("paper-formation"), &without);
+  Record(Load("paper-formation-ca"), &with);
+  // The paper's 2 m -> 4 m does not follow from its initial states: drones 2
+  // and 3 never come closer than ~5 m even without the term (DESIGN.md).
+  CHECK(without["min_pair_distance_m"].get<double>() > 4.0);
+  CHECK(with["min_pair_distance_m"].get<double>() >= without["min_pair_distance_m"].get<double>());
+}
+
+TEST_CASE("the in-process run is deterministic", "[harness]") {
+  Scenario sc = Load("paper-complete");
+  sc.duration_s = 20.0;
+  sc.sensors.camera.noise_pos_m = 0.05;  // exercise the seeded noise too
+  const Trace a = Record(sc), b = Record(sc);
+  REQUIRE(a.p.size() == b.p.size());
+  for (size_t k = 0; k < a.p.size(); ++k)
+    for (size_t i = 0; i < a.p[k].size(); ++i) REQUIRE(a.p[k][i] == b.p[k][i]);
+  sc.seed = 2;
+  const Trace c = Record(sc);
+  bool differs = false;
+  for (size_t i = 0; i < c.p.back().size(); ++i) differs = differs || c.p.back()[i] != a.p.back()[i];
+  CHECK(differs);
+}

@@ -1,0 +1,146 @@
+// The plant's world: sensors produce only relative, local data; commands are
+// held and saturated; acoustic messages are relayed.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
+
+#include "scenario/scenario.hpp"
+#include "sim/world.hpp"
+
+using namespace shoal;
+
+namespace {
+
+Scenario Base() {
+  return ParseScenario(R"(
+name: world-test
+duration_s: 10
+vehicles:
+  - {id: 1, leader: true, initial: [0, 0, 0], offset: [0, 0]}
+  - {id: 2, initial: [0, 10, 0], offset: [0, 10]}
+  - {id: 3, initial: [-10, 0, 0], offset: [-10, 0]}
+graph:
+  reference: [1]
+  senses: {2: [1, 3], 3: [1, 2]}
+reference: {waypoints: [[0, 0], [50, 0]], speed_mps: 0.2}
+obstacles: [{center: [5, 5], radius: 0.5}]
+passages: [{start: [20, 0], end: [30, 0], width: 8, delta: 2}]
+)",
+                       "world-test");
+}
+
+}  // namespace
+
+TEST_CASE("camera observations are relative and in the observer's body frame", "[world]") {
+  World w(Base());
+  Measurement m;
+  w.Measure(w.IndexOf(2), m);  // drone 2 at (0, 10) facing north
+  REQUIRE(m.n_neighbours == 2);
+  REQUIRE_FALSE(m.has_fix);
+  REQUIRE_FALSE(m.has_reference);
+  const NeighbourObservation& o1 = m.neighbours[0];
+  CHECK(o1.id == 1);
+  // Drone 1 is 10 m west of drone 2: in 2's body frame (x forward/north,
+  // y starboard/east) that is (0, −10).
+  CHECK(o1.p_ij_b.x() == Approx(0.0).margin(1e-12));
+  CHECK(o1.p_ij_b.y() == Approx(-10.0));
+  const NeighbourObservation& o3 = m.neighbours[1];
+  CHECK(o3.id == 3);
+  CHECK(o3.p_ij_b.x() == Approx(-10.0));
+  CHECK(o3.p_ij_b.y() == Approx(-10.0));
+}
+
+TEST_CASE("only the leader gets a fix and the reference", "[world]") {
+  World w(Base());
+  Measurement m;
+  w.Measure(w.IndexOf(1), m);
+  CHECK(m.has_fix);
+  CHECK(m.has_reference);
+  CHECK(m.n_neighbours == 0);  // it senses nobody
+  CHECK(m.reference.p_n.isApprox(Vector2d(0, 0)));
+}
+
+TEST_CASE("camera range and field of view limit what is seen", "[world]") {
+  Scenario s = Base();
+  s.sensors.camera.range_m = 12.0;
+  {
+    World w(s);
+    Measurement m;
+    w.Measure(w.IndexOf(2), m);
+    REQUIRE(m.n_neighbours == 1);  // drone 3 is 14.1 m away
+    CHECK(m.neighbours[0].id == 1);
+  }
+  s.sensors.camera.range_m = 40.0;
+  s.sensors.camera.fov_deg = 120.0;  // ±60° about the bow (north)
+  {
+    World w(s);
+    Measurement m;
+    w.Measure(w.IndexOf(2), m);  // 1 is abeam (−90°), 3 behind-left (−135°)
+    CHECK(m.n_neighbours == 0);
+  }
+}
+
+TEST_CASE("the camera runs at its own rate", "[world]") {
+  Scenario s = Base();
+  s.rates.camera_hz = 20.0;  // every 5th control step at 100 Hz
+  World w(s);
+  Measurement m;
+  int seen = 0;
+  for (int k = 0; k < 10; ++k) {
+    for (int i = 0; i < w.size(); ++i) {
+      w.Measure(i, m);
+      if (i == w.IndexOf(2) && m.n_neighbours > 0) ++seen;
+    }
+    w.Advance();
+  }
+  CHECK(seen == 2);
+}
+
+TEST_CASE("obstacles and passages are reported relative to the vehicle", "[world]") {
+  World w(Base());
+  Measurement m;
+  w.Measure(w.IndexOf(1), m);  // at the origin facing north
+  REQUIRE(m.n_obstacles == 1);
+  CHECK(m.obstacles[0].p_io_b.isApprox(Vector2d(5, 5)));
+  CHECK(m.obstacles[0].radius == 0.5);
+  REQUIRE(m.passage.valid);
+  CHECK(m.passage.to_entrance == Approx(20.0));
+  CHECK(m.passage.width == 8.0);
+  CHECK(m.passage.length == Approx(10.0));
+}
+
+TEST_CASE("commands are saturated, held, and a non-finite one is no thrust", "[world]") {
+  Scenario s = Base();
+  s.disturbance.paper_eq33 = false;
+  World w(s);
+  CHECK(w.SetCommand(0, Vector3d(1000, -1000, 0.5)));
+  CHECK(w.truth()[0].tau_applied.isApprox(Vector3d(40, -20, 0.5)));
+  CHECK_FALSE(w.SetCommand(1, Vector3d(std::nan(""), 0, 0)));
+  CHECK(w.truth()[1].tau_applied.isZero());
+  for (int k = 0; k < 100; ++k) w.Advance();  // 1 s, command held
+  CHECK(w.truth()[0].state.nu[0] > 0.5);
+  CHECK(w.truth()[1].state.nu.isZero());
+  CHECK(w.time() == Approx(1.0));
+}
+
+TEST_CASE("acoustic messages reach the others once", "[world]") {
+  World w(Base());
+  w.SendAcoustic(0, AcousticMessage{1, 0.0, 0.6});
+  Measurement m;
+  w.Measure(0, m);
+  CHECK(m.n_acoustic == 0);  // not to the sender
+  w.Measure(1, m);
+  REQUIRE(m.n_acoustic == 1);
+  CHECK(m.acoustic[0].formation_scale == 0.6);
+  w.Measure(1, m);
+  CHECK(m.n_acoustic == 0);  // delivered once
+}
+
+TEST_CASE("InsidePassage follows the walls", "[world]") {
+  const PassageSpec p{Vector2d(0, 0), Vector2d(10, 0), 8.0, 2.0};
+  CHECK(InsidePassage(p, Vector2d(5, 3.9)));
+  CHECK_FALSE(InsidePassage(p, Vector2d(5, 4.1)));
+  CHECK_FALSE(InsidePassage(p, Vector2d(-0.1, 0)));
+  CHECK_FALSE(InsidePassage(p, Vector2d(10.1, 0)));
+}
