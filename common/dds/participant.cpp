@@ -78,9 +78,9 @@ Participant::Participant(dds_domainid_t domain_id, const char* config_xml)
 Participant& Participant::operator=(Participant&& other) noexcept {
   if (this != &other) {
     reset();  // the participant before its domain
-    Entity::operator=(std::move(other));
     domain_id_ = other.domain_id_;
     domain_ = std::move(other.domain_);
+    Entity::operator=(static_cast<Entity&&>(other));
   }
   return *this;
 }

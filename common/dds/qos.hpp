@@ -2,20 +2,20 @@
 // QoS profiles and the list of every shoal topic: the ONE place that says
 // which topic uses which profile, at what rate, and why.
 //
-// | topic                   | type            | direction           | partition  | profile        |
-// rate                         |
-// |-------------------------|-----------------|---------------------|------------|----------------|------------------------------|
-// | shoal/Measurement       | Measurement     | plant -> drone i    | drone/<i>  | LockstepStream |
-// control rate (100 Hz)/drone  | | shoal/ThrustCommand     | ThrustCommand   | drone i -> plant |
-// drone/<i>  | LockstepStream | control rate (100 Hz)/drone  | | shoal/AcousticOut       |
-// AcousticOut     | drone i -> plant    | drone/<i>  | Command        | event, about 1 Hz/drone |
-// | shoal/GroundTruth       | GroundTruth     | plant -> supervisor | (default)  | Recording      |
-// control rate (100 Hz)        | | shoal/DroneTelemetry    | DroneTelemetry  | drone -> supervisor
-// | (default)  | Recording      | control rate (100 Hz)/drone  | | shoal/DroneStatus       |
-// DroneStatus     | drone -> supervisor | (default)  | Status         | on change | |
-// shoal/PlantStatus       | PlantStatus     | plant -> supervisor | (default)  | Status         |
-// on change and 1 Hz           | | shoal/RunControl        | RunControl      | supervisor -> all |
-// (default)  | RunControl     | on command                   |
+// clang-format off
+// | topic (type)         | direction           | partition | profile        | rate             |
+// |----------------------|---------------------|-----------|----------------|------------------|
+// | shoal/Measurement    | plant -> drone i    | drone/<i> | LockstepStream | 100 Hz per drone |
+// | shoal/ThrustCommand  | drone i -> plant    | drone/<i> | LockstepStream | 100 Hz per drone |
+// | shoal/AcousticOut    | drone i -> plant    | drone/<i> | Command        | event, ~1 Hz     |
+// | shoal/GroundTruth    | plant -> supervisor | (default) | Recording      | 100 Hz           |
+// | shoal/DroneTelemetry | drone -> supervisor | (default) | Recording      | 100 Hz per drone |
+// | shoal/DroneStatus    | drone -> supervisor | (default) | Status         | on change        |
+// | shoal/PlantStatus    | plant -> supervisor | (default) | Status         | on change + 1 Hz |
+// | shoal/RunControl     | supervisor -> all   | (default) | RunControl     | on command       |
+// clang-format on
+// The topic "shoal/X" carries the IDL type shoal::X (C: shoal_X). 100 Hz is
+// the default control rate: the per-step topics follow the configured rate.
 //
 // Profiles (all volatile unless stated):
 // - SensorStream: best-effort, keep-last 1. The classic sensor stream: the

@@ -7,6 +7,9 @@
 // is taken into again and again allocates only on the first, largest sample:
 // the control loop stays allocation-free after warm-up. The owners below free
 // those buffers exactly once, with dds_sample_free(..., DDS_FREE_CONTENTS).
+// (Measured with valgrind: a take into a reused Sample<shoal_Measurement>
+// allocates nothing; each dds_write allocates Cyclone's serialised copy, two
+// blocks, inside Cyclone.)
 //
 // A raw T handed to the reader must be zero-initialised (T t{}) or previously
 // filled by a take, and its contents freed with FreeContents().
