@@ -1,0 +1,2 @@
+add_subdirectory(drone)
+add_subdirectory(supervisor)

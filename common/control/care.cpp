@@ -1,6 +1,7 @@
 #include "control/care.hpp"
 
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -94,6 +95,17 @@ CareResult SolveCare(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, co
   if (!P.allFinite() || out.residual > 1e-6 * std::max(1.0, Q.norm())) {
     std::ostringstream msg;
     msg << "SolveCare: did not converge (residual " << out.residual << ")";
+    throw std::runtime_error(msg.str());
+  }
+  // A solution of the equation is not enough: it must stabilise A − G P (an
+  // uncontrollable unstable mode yields a non-stabilising solution).
+  const Eigen::VectorXcd poles = (A - G * P).eigenvalues();
+  const double worst = poles.real().maxCoeff();
+  if (!(worst < 0.0)) {
+    std::ostringstream msg;
+    msg << "SolveCare: no stabilising solution ((A, B) not stabilisable: closed-loop "
+           "eigenvalue with real part "
+        << worst << ")";
     throw std::runtime_error(msg.str());
   }
   out.P = P;

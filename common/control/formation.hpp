@@ -2,6 +2,7 @@
 // Time-varying formation δ(t) and passage capping (paper eq. 29–30).
 
 #include <algorithm>
+#include <cmath>
 #include <span>
 
 #include "model/types.hpp"
@@ -23,7 +24,10 @@ double PassageScale(std::span<const Vector2d> offsets, double width_h, double de
 class FormationScale {
  public:
   explicit FormationScale(double rate_per_s) : rate_(rate_per_s) {}
-  void set_target(double target) { target_ = std::clamp(target, 1e-3, 1.0); }
+  /// A non-finite target is ignored (the current target stays).
+  void set_target(double target) {
+    if (std::isfinite(target)) target_ = std::clamp(target, 1e-3, 1.0);
+  }
   double target() const { return target_; }
   double value() const { return value_; }
   void Update(double dt) {

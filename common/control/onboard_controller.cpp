@@ -35,6 +35,7 @@ void OnboardConfig::Validate() const {
     }
   }
   if (leader && waypoints.size() < 2) fail("the leader needs a mission plan (waypoints)");
+  if (senses_reference && !leader) fail("only the leader senses the reference");
 }
 
 OnboardController::OnboardController(const OnboardConfig& config)
@@ -58,6 +59,8 @@ void OnboardController::Reset() {
   now_ = OwnSample{};
   last_acoustic_s_ = -1e9;
   scale_command_ = 1.0;
+  passage_target_ = 1.0;
+  passage_seen_s_ = -1e9;
 }
 
 Vector2d OnboardController::Offset(int id) const {
@@ -81,25 +84,31 @@ const OnboardController::OwnSample& OnboardController::OwnAt(double t) const {
 
 void OnboardController::UpdateLeaderFormation(const Measurement& m) {
   // Eq. 30: shrink while the formation is in (or about to enter) a passage.
-  double target = 1.0;
+  // The decision is latched: it holds while the passage was seen within the
+  // last passage_memory_s (the sensor loses it while the heading swings, e.g.
+  // on a detour) and ends as soon as the whole formation is past the exit.
+  const FormationParams& fp = cfg_.formation_params;
   const PassageObservation& ps = m.passage;
-  if (ps.valid && std::isfinite(ps.to_entrance) && std::isfinite(ps.length)) {
-    std::array<Vector2d, 64> nominal{};
-    for (int k = 0; k < n_slots_; ++k) nominal[k] = slots_[k];
+  if (ps.valid && std::isfinite(ps.to_entrance) && std::isfinite(ps.length) &&
+      std::isfinite(ps.width) && std::isfinite(ps.delta)) {
     const double capped =
-        PassageScale(std::span<const Vector2d>(nominal.data(), n_slots_), ps.width, ps.delta);
+        PassageScale(std::span<const Vector2d>(slots_.data(), n_slots_), ps.width, ps.delta);
     // Length of the formation behind the leader along its heading.
     const Vector2d t_hat(std::cos(m.psi), std::sin(m.psi));
     const Vector2d own = Offset(cfg_.id);
     double behind = 0.0;
     for (int k = 0; k < n_slots_; ++k) behind = std::max(behind, t_hat.dot(own - slots_[k]));
-    const double exit_after = ps.length + behind * capped + cfg_.formation_params.passage_exit_margin;
-    if (ps.to_entrance <= cfg_.formation_params.passage_lookahead && ps.to_entrance >= -exit_after) {
-      target = capped;
+    const double exit_after = ps.length + behind * capped + fp.passage_exit_margin;
+    if (ps.to_entrance <= fp.passage_lookahead && ps.to_entrance >= -exit_after) {
+      passage_target_ = capped;
+      passage_seen_s_ = m.t_s;
+    } else if (ps.to_entrance < -exit_after) {
+      passage_target_ = 1.0;
     }
   }
-  scale_command_ = target;
-  scale_.set_target(target);
+  if (m.t_s - passage_seen_s_ > fp.passage_memory_s) passage_target_ = 1.0;
+  scale_command_ = passage_target_;
+  scale_.set_target(passage_target_);
 }
 
 bool OnboardController::LeaderReference(const Measurement& m, ReferenceState& ref) {

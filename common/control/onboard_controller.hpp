@@ -131,6 +131,8 @@ class OnboardController {
   int n_slots_ = 0;
   double last_acoustic_s_ = -1e9;
   double scale_command_ = 1.0;
+  double passage_target_ = 1.0;
+  double passage_seen_s_ = -1e9;
 };
 
 }  // namespace shoal

@@ -67,6 +67,8 @@ void FormationParams::Validate() const {
           "must be finite and >= 0");
   Require(NonNeg(passage_exit_margin), "formation.passage_exit_margin", passage_exit_margin,
           "must be finite and >= 0");
+  Require(NonNeg(passage_memory_s), "formation.passage_memory_s", passage_memory_s,
+          "must be finite and >= 0");
 }
 
 }  // namespace shoal

@@ -90,12 +90,20 @@ struct ObstacleAvoidanceParams {
 struct FormationParams {
   /// Largest rate of change of the formation scale (1/s): offsets change
   /// smoothly, never by a jump.
-  double scale_rate = 0.05;
+  /// 0.02/s: 1 → 0.6 in 20 s. With world-fixed offsets the leader, 8.66 m
+  /// ahead of the reference, moves back 3.5 m relative to it while shrinking;
+  /// at 0.02/s that is 0.17 m/s, about the cruise speed, so it never reverses.
+  double scale_rate = 0.02;
   /// The leader starts shrinking when a passage entrance is this far ahead, m.
-  double passage_lookahead = 10.0;
+  /// While it shrinks the leader hardly advances (it falls back in the
+  /// formation), so a few metres suffice.
+  double passage_lookahead = 4.0;
   /// The leader restores the formation this far past the passage exit,
   /// in addition to the formation's length behind it, m.
-  double passage_exit_margin = 2.0;
+  double passage_exit_margin = 0.5;
+  /// The leader holds its shrink decision this long after it last sensed the
+  /// passage (s).
+  double passage_memory_s = 5.0;
 
   void Validate() const;
 };

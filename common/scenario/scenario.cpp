@@ -502,7 +502,8 @@ void ParseRoot(Reader& r, const Node& root, Scenario& s) {
           r.Map(v, p,
                 {{"scale_rate", r.Into(s.formation.scale_rate)},
                  {"passage_lookahead", r.Into(s.formation.passage_lookahead)},
-                 {"passage_exit_margin", r.Into(s.formation.passage_exit_margin)}});
+                 {"passage_exit_margin", r.Into(s.formation.passage_exit_margin)},
+                 {"passage_memory_s", r.Into(s.formation.passage_memory_s)}});
         }},
        {"disturbance",
         [&](const Node& v, const std::string& p) {
@@ -743,6 +744,7 @@ void ValidateGeometry(const Checker& c, const Scenario& s) {
   }
   c.Positive(s.formation.scale_rate, "formation.scale_rate");
   c.NonNegative(s.formation.passage_lookahead, "formation.passage_lookahead");
+  c.NonNegative(s.formation.passage_memory_s, "formation.passage_memory_s");
   c.NonNegative(s.formation.passage_exit_margin, "formation.passage_exit_margin");
 }
 

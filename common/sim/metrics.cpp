@@ -64,7 +64,12 @@ void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
   }
   if (steady) {
     any_steady_sample_ = true;
-    if (max_err > opt_.convergence_tolerance_m) last_violation_t_ = t;
+    if (max_err > opt_.convergence_tolerance_m) {
+      last_violation_t_ = t;
+      good_since_t_ = -1.0;
+    } else if (good_since_t_ < 0.0) {
+      good_since_t_ = t;
+    }
     if (!pairs_.empty()) steady_errors_.emplace_back(t, sum_sq / static_cast<double>(pairs_.size()));
   }
 
@@ -76,6 +81,22 @@ void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
         min_obstacle_ = dist;
         min_obstacle_t_ = t;
         min_obstacle_id_ = d.id;
+      }
+    }
+    // Passage walls: solid from width/2 to width/2 + wall_thickness on each
+    // side, along the passage's length.
+    for (const PassageSpec& ps : s_.passages) {
+      const Vector2d axis = ps.end - ps.start;
+      const double len = axis.norm();
+      const Vector2d a = axis / len;
+      const Vector2d rel = d.eta.head<2>() - ps.start;
+      const double u = a.dot(rel), w = std::abs(a.x() * rel.y() - a.y() * rel.x());
+      if (u < 0.0 || u > len || w > 0.5 * ps.width + opt_.wall_thickness_m) continue;
+      const double clearance = 0.5 * ps.width - w;  // negative: inside a wall
+      if (clearance < min_wall_) {
+        min_wall_ = clearance;
+        min_wall_t_ = t;
+        min_wall_id_ = d.id;
       }
     }
     if (!d.valid) continue;
@@ -96,8 +117,8 @@ void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
 }
 
 double RunMetrics::converged_time() const {
-  if (!any_steady_sample_ || last_violation_t_ >= t_last_) return -1.0;
-  return last_violation_t_;
+  if (!any_steady_sample_ || good_since_t_ < 0.0) return -1.0;
+  return good_since_t_;
 }
 
 nlohmann::json RunMetrics::Summary(double wall_time_s) const {
@@ -121,6 +142,13 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
     j["min_obstacle_time_s"] = min_obstacle_t_;
   }
   j["collisions"] = collisions_;
+  if (s_.passages.empty() || min_wall_ > 1e299) {
+    j["min_wall_distance_m"] = nullptr;
+  } else {
+    j["min_wall_distance_m"] = min_wall_;
+    j["min_wall_vehicle"] = min_wall_id_;
+    j["min_wall_time_s"] = min_wall_t_;
+  }
   const double tc = converged_time();
   if (tc < 0) {
     j["converged_time_s"] = nullptr;
@@ -130,7 +158,7 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
     double sum = 0;
     long n = 0;
     for (const auto& [t, e2] : steady_errors_) {
-      if (t > tc) {
+      if (t >= tc) {
         sum += e2;
         ++n;
       }

@@ -28,6 +28,7 @@ struct DroneSample {
 
 struct MetricsOptions {
   double convergence_tolerance_m = 0.5;  ///< |d_ij − desired| for "converged"
+  double wall_thickness_m = 5.0;         ///< passage walls are solid this far out
   double settle_after_change_s = 10.0;   ///< skip this long after a shape change
   double collision_distance_m = 0.5;     ///< the vehicles' size (length 0.483 m)
   /// Peak forces are also reported after this time: the initial convergence
@@ -84,7 +85,10 @@ class RunMetrics {
   double last_scale_ = 1.0, last_change_t_ = -1e300;
   // Convergence: time after the last violation while the shape was steady.
   double last_violation_t_ = 0.0;
+  double good_since_t_ = -1.0;  // first steady, in-tolerance sample after the last violation
   bool any_steady_sample_ = false;
+  double min_wall_ = 1e300, min_wall_t_ = 0;
+  int min_wall_id_ = 0;
   double rms_sum_ = 0.0;
   long rms_n_ = 0;
   std::vector<std::pair<double, double>> steady_errors_;  // (t, max |err|), for rms after convergence

@@ -75,6 +75,9 @@ void World::Measure(int i, Measurement& m) {
   const Vector2d v_i = Rot2(me.eta[2]) * me.nu.head<2>();
   const CameraSpec& cam = s_.sensors.camera;
 
+  // Sensor clocks tick in integer nanoseconds (as the wire does), so a stamp
+  // means the same double in every process.
+  const double stamp = static_cast<double>(std::llround(t * 1e9)) / 1e9;
   if (IsCameraStep()) {
     const double half_fov = 0.5 * cam.fov_deg * std::numbers::pi / 180.0;
     for (int j : senses_idx_[i]) {
@@ -86,7 +89,7 @@ void World::Measure(int i, Measurement& m) {
       if (m.n_neighbours >= kMaxNeighbours) break;
       NeighbourObservation& o = m.neighbours[m.n_neighbours++];
       o.id = truth_[j].id;
-      o.stamp_s = t;
+      o.stamp_s = stamp;
       const Vector2d v_j = Rot2(other.eta[2]) * other.nu.head<2>();
       o.p_ij_b = rel_b;
       o.psi_ij = WrapAngle(other.eta[2] - me.eta[2]);

@@ -336,7 +336,7 @@ TEST_CASE("Measurement round trip preserves every field", "[roundtrip]") {
 
 TEST_CASE("ThrustCommand round trip preserves every field", "[roundtrip]") {
   Gen g;
-  shoal_ThrustCommand in{g.I(), g.U(), g.U(), g.L(), g.D(), g.D(), g.D(), true, g.L()};
+  shoal_ThrustCommand in{g.I(), g.U(), g.U(), g.L(), g.D(), g.D(), g.D(), true, g.L(), 7u};
   dds::Sample<shoal_ThrustCommand> out;
   RoundTrip<shoal_ThrustCommand>(151, in, out);
   CHECK(out->drone_id == in.drone_id);
@@ -348,6 +348,7 @@ TEST_CASE("ThrustCommand round trip preserves every field", "[roundtrip]") {
   CHECK_SAME(out->tau_n, in.tau_n);
   CHECK(out->valid == in.valid);
   CHECK(out->measurement_stamp_ns == in.measurement_stamp_ns);
+  CHECK(out->acoustic_sent == in.acoustic_sent);
 }
 
 TEST_CASE("AcousticOut round trip preserves every field", "[roundtrip]") {
@@ -469,6 +470,12 @@ TEST_CASE("PlantStatus round trip preserves every field", "[roundtrip]") {
   in.misses = g.I();
   FillString(in.detail, sizeof in.detail,
              "integration diverged at step 1234: |nu| = inf (UTF-8: ψ ν τ)");
+  in.lost_drones = g.I();
+  in.latency_samples = g.L();
+  in.latency_p50_us = g.D();
+  in.latency_p99_us = g.D();
+  in.latency_max_us = g.D();
+  in.late_commands = g.I();
   dds::Sample<shoal_PlantStatus> out;
   RoundTrip<shoal_PlantStatus>(156, in, out);
   CHECK(out->run_id == in.run_id);
@@ -476,6 +483,12 @@ TEST_CASE("PlantStatus round trip preserves every field", "[roundtrip]") {
   CHECK(out->stamp_ns == in.stamp_ns);
   CHECK(out->state == shoal_PLANT_ERROR);
   CHECK(out->misses == in.misses);
+  CHECK(out->lost_drones == in.lost_drones);
+  CHECK(out->latency_samples == in.latency_samples);
+  CHECK_SAME(out->latency_p50_us, in.latency_p50_us);
+  CHECK_SAME(out->latency_p99_us, in.latency_p99_us);
+  CHECK_SAME(out->latency_max_us, in.latency_max_us);
+  CHECK(out->late_commands == in.late_commands);
   CHECK(std::string(out->detail) == std::string(in.detail));
 }
 

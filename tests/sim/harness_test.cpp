@@ -102,7 +102,12 @@ TEST_CASE("complete mission: passage at h - delta, recovery, obstacle clearance,
   CHECK(sum["passage_pair_distance_m"]["min"].get<double>() > 5.5);
   CHECK(sum["passage_pair_distance_m"]["max"].get<double>() < 6.5);
   // ... and back to 10 m after it (the last 15 s of the mission).
-  for (size_t k = StepAt(tr, 205.0); k < tr.t.size(); ++k) REQUIRE(MaxPairError(tr, k, 10.0) < 0.5);
+  for (size_t k = StepAt(tr, sc.duration_s - 15.0); k < tr.t.size(); ++k) {
+    REQUIRE(MaxPairError(tr, k, 10.0) < 0.5);
+  }
+  // The formation fits between the walls (8 m wide for a 6 m triangle).
+  REQUIRE(sum["min_wall_distance_m"].is_number());
+  CHECK(sum["min_wall_distance_m"].get<double>() > 0.5);
 
   // Bézier detour: the paper reports > 2.8 m of clearance.
   CHECK(sum["min_obstacle_distance_m"].get<double>() > 2.8);
@@ -129,6 +134,20 @@ TEST_CASE("complete mission: passage at h - delta, recovery, obstacle clearance,
       for (int a = 0; a < 3; ++a) REQUIRE(std::abs(tau[a]) <= sc.vehicle.tau_max[a]);
     }
   }
+}
+
+TEST_CASE("paper narrow area (Figure 6): 6 m inside, 10 m before and after", "[harness][paper]") {
+  const Scenario sc = Load("paper-narrow-area");
+  nlohmann::json sum;
+  const Trace tr = Record(sc, &sum);
+  REQUIRE(sum["passage_pair_distance_m"].is_object());
+  CHECK(sum["passage_pair_distance_m"]["min"].get<double>() > 5.5);
+  CHECK(sum["passage_pair_distance_m"]["max"].get<double>() < 6.5);
+  CHECK(sum["min_wall_distance_m"].get<double>() > 0.5);
+  // Converged before the shrink begins (about 52 s) ...
+  for (size_t k = StepAt(tr, 40.0); k < StepAt(tr, 50.0); ++k) REQUIRE(MaxPairError(tr, k, 10.0) < 0.5);
+  // ... and recovered by 205 s.
+  for (size_t k = StepAt(tr, 205.0); k < tr.t.size(); ++k) REQUIRE(MaxPairError(tr, k, 10.0) < 0.5);
 }
 
 TEST_CASE("obstacle: the detour clears it, the plain path does not", "[harness][paper]") {

@@ -1,0 +1,76 @@
+#pragma once
+// The shell of shoal-drone: DDS in and out around the on-board controller.
+// Reads only its own Measurement (partition "drone/<id>") and the run
+// control; writes its ThrustCommand, AcousticOut, DroneTelemetry and
+// DroneStatus. All control logic lives in common/control.
+
+#include <atomic>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "control/onboard_controller.hpp"
+#include "dds/shoal_dds.hpp"
+
+namespace shoal::app {
+
+struct DroneOptions {
+  int id = 0;
+  dds_domainid_t domain = 0;
+  dds_duration_t liveliness_lease = shoal::dds::kDefaultLivelinessLease;
+  double match_timeout_s = 20.0;  ///< wait for the plant and the supervisor to match
+};
+
+class DroneNode {
+ public:
+  /// Creates every DDS entity; throws dds::Error on failure.
+  explicit DroneNode(const DroneOptions& options);
+  DroneNode(const DroneNode&) = delete;
+  DroneNode& operator=(const DroneNode&) = delete;
+
+  /// Runs until RunControl STOP for its run (exit 0), Wake() (exit 130), or a
+  /// fatal error (exit 1).
+  int Run();
+  /// Thread-safe: makes Run return.
+  void Wake();
+
+ private:
+  void OnRunControl(const shoal_RunControl& rc);
+  void OnMeasurement(const shoal_Measurement& m);
+  void PublishStatus(shoal_DroneState state, const std::string& detail);
+
+  DroneOptions opt_;
+  dds::Participant participant_;
+  dds::Topic<shoal_Measurement> t_meas_;
+  dds::Topic<shoal_ThrustCommand> t_cmd_;
+  dds::Topic<shoal_AcousticOut> t_acoustic_;
+  dds::Topic<shoal_DroneTelemetry> t_tel_;
+  dds::Topic<shoal_DroneStatus> t_status_;
+  dds::Topic<shoal_RunControl> t_rc_;
+  dds::Publisher own_pub_;
+  dds::Subscriber own_sub_;
+  dds::Reader<shoal_Measurement> meas_;
+  dds::Writer<shoal_ThrustCommand> cmd_;
+  dds::Writer<shoal_AcousticOut> acoustic_;
+  dds::Writer<shoal_DroneTelemetry> tel_;
+  dds::Writer<shoal_DroneStatus> status_;
+  dds::Reader<shoal_RunControl> rc_;
+  dds::WaitSet waitset_;
+  dds::ReadCondition meas_cond_;
+  dds::ReadCondition rc_cond_;
+
+  std::atomic<bool> stop_{false};
+  bool done_ = false;
+  int exit_code_ = 0;
+  std::uint64_t run_id_ = 0;
+  double control_period_s_ = 0.01;
+  std::optional<OnboardController> ctrl_;
+  shoal_DroneState state_ = shoal_DRONE_STARTING;
+  std::uint64_t last_step_ = 0;
+  std::uint32_t acoustic_sent_ = 0;
+  std::uint64_t invalid_inputs_ = 0;
+  Measurement m_;
+  OnboardOutput out_;
+};
+
+}  // namespace shoal::app

@@ -1,0 +1,454 @@
+#include "supervisor_node.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <thread>
+
+#include "app/process.hpp"
+#include "sim/harness.hpp"
+
+namespace shoal::app {
+namespace {
+
+constexpr dds_attach_t kTruth = 1, kTel = 2, kDroneStatus = 3, kPlantStatus = 4;
+/// Steps a record may wait for late telemetry before it is written without it.
+constexpr std::uint64_t kJoinWindow = 400;
+
+std::uint64_t NewRunId() {
+  std::random_device rd;
+  const std::uint64_t r = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^
+                          static_cast<std::uint64_t>(WallNs());
+  return r == 0 ? 1 : r;
+}
+
+const char* StateName(shoal_DroneState s) {
+  switch (s) {
+    case shoal_DRONE_STARTING: return "STARTING";
+    case shoal_DRONE_READY: return "READY";
+    case shoal_DRONE_RUNNING: return "RUNNING";
+    case shoal_DRONE_STALE: return "STALE";
+    case shoal_DRONE_FAILSAFE: return "FAILSAFE";
+    case shoal_DRONE_DONE: return "DONE";
+  }
+  return "?";
+}
+
+Vector3d V3(const double a[3]) { return {a[0], a[1], a[2]}; }
+
+}  // namespace
+
+SupervisorNode::SupervisorNode(const SupervisorOptions& o)
+    : opt_(o),
+      scenario_(LoadScenario(o.scenario_path)),
+      run_id_(NewRunId()),
+      metrics_(scenario_),
+      participant_(o.domain),
+      t_truth_(participant_),
+      t_tel_(participant_),
+      t_dstatus_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
+      t_pstatus_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
+      t_rc_(participant_),
+      truth_(participant_, t_truth_),
+      tel_(participant_, t_tel_),
+      dstatus_(participant_, t_dstatus_),
+      pstatus_(participant_, t_pstatus_),
+      rc_(participant_, t_rc_),
+      waitset_(participant_),
+      truth_cond_(truth_),
+      tel_cond_(tel_),
+      dstatus_cond_(dstatus_),
+      pstatus_cond_(pstatus_) {
+  if (opt_.clock) scenario_.clock = *opt_.clock;
+  for (size_t k = 0; k < scenario_.vehicles.size(); ++k) {
+    index_of_[scenario_.vehicles[k].id] = static_cast<int>(k);
+    if (scenario_.vehicles[k].leader) leader_index_ = static_cast<int>(k);
+  }
+  samples_.resize(scenario_.vehicles.size());
+  waitset_.Attach(truth_cond_, kTruth);
+  waitset_.Attach(tel_cond_, kTel);
+  waitset_.Attach(dstatus_cond_, kDroneStatus);
+  waitset_.Attach(pstatus_cond_, kPlantStatus);
+
+  out_dir_ = opt_.out_dir;
+  std::filesystem::create_directories(out_dir_);
+  events_.open(out_dir_ + "/events.log");
+  if (!events_) throw std::runtime_error("cannot write '" + out_dir_ + "/events.log'");
+  csv_ = std::make_unique<TelemetryWriter>(out_dir_ + "/telemetry.csv");
+  WriteScene(scenario_, out_dir_ + "/scene.json");
+}
+
+void SupervisorNode::Wake() {
+  stop_ = true;
+  waitset_.Wake();
+}
+
+void SupervisorNode::Event(const std::string& what) {
+  const double t = any_truth_ ? static_cast<double>(last_truth_step_) * scenario_.ControlPeriod() : 0.0;
+  events_ << fmt::format("{:10.3f} {}\n", t, what);
+  events_.flush();
+  spdlog::info("{}", what);
+}
+
+SupervisorNode::StepRecord& SupervisorNode::At(std::uint64_t step) {
+  StepRecord& r = pending_[step];
+  if (r.rows.empty()) r.rows.resize(scenario_.vehicles.size());
+  return r;
+}
+
+void SupervisorNode::TakeStatus() {
+  dds::SampleBuffer<shoal_DroneStatus, 16> ds;
+  for (std::int32_t n; (n = dstatus_.TakeInto(ds)) > 0;) {
+    for (std::int32_t i = 0; i < n; ++i) {
+      const shoal_DroneStatus& s = ds[i];
+      const dds_sample_info_t& info = ds.info(i);
+      if (!info.valid_data) {
+        if (info.instance_state == DDS_NOT_ALIVE_NO_WRITERS_INSTANCE_STATE &&
+            index_of_.count(s.drone_id) && drone_state_[s.drone_id] != shoal_DRONE_DONE) {
+          Event(fmt::format("drone {} lost liveliness (process gone?)", s.drone_id));
+        }
+        continue;
+      }
+      if (!index_of_.count(s.drone_id)) {
+        if (unknown_ids_++ == 0) Event(fmt::format("status from unknown drone id {} ignored", s.drone_id));
+        continue;
+      }
+      if (s.run_id != run_id_ && s.state != shoal_DRONE_STARTING) continue;
+      const auto prev = drone_state_.count(s.drone_id) ? drone_state_[s.drone_id] : shoal_DRONE_STARTING;
+      drone_state_[s.drone_id] = s.state;
+      if (s.state != prev) {
+        Event(fmt::format("drone {}: {} ({})", s.drone_id, StateName(s.state), s.detail));
+      }
+      if (s.state == shoal_DRONE_FAILSAFE && failsafe_reported_.insert(s.drone_id).second) {
+        metrics_.AddFailsafe();
+      }
+    }
+  }
+  dds::SampleBuffer<shoal_PlantStatus, 8> ps;
+  for (std::int32_t n; (n = pstatus_.TakeInto(ps)) > 0;) {
+    for (std::int32_t i = 0; i < n; ++i) {
+      const dds_sample_info_t& info = ps.info(i);
+      if (!info.valid_data) {
+        if (info.instance_state == DDS_NOT_ALIVE_NO_WRITERS_INSTANCE_STATE && !plant_done_) {
+          plant_error_ = true;
+          plant_detail_ = "the plant lost liveliness (process gone?)";
+          Event(plant_detail_);
+        }
+        continue;
+      }
+      const shoal_PlantStatus& s = ps[i];
+      if (s.run_id != run_id_) continue;
+      const bool changed = !plant_ || plant_->state != s.state || std::strcmp(plant_->detail, s.detail) != 0;
+      plant_ = s;
+      if (changed) Event(fmt::format("plant: state {} ({}), step {}, misses {}", static_cast<int>(s.state), s.detail, s.step, s.misses));
+      if (s.state == shoal_PLANT_DONE) plant_done_ = true;
+      if (s.state == shoal_PLANT_ERROR) {
+        plant_error_ = true;
+        plant_detail_ = s.detail;
+      }
+    }
+  }
+}
+
+bool SupervisorNode::WaitReady() {
+  shoal_RunControl rc{};
+  rc.run_id = run_id_;
+  rc.command = shoal_RUN_CONFIGURE;
+  const std::string path = std::filesystem::absolute(opt_.scenario_path).string();
+  std::strncpy(rc.scenario_path, path.c_str(), sizeof(rc.scenario_path) - 1);
+  rc.clock = scenario_.clock == ClockMode::kRealtime ? shoal_CLOCK_REALTIME : shoal_CLOCK_LOCKSTEP;
+  rc.rate_factor = opt_.rate_factor;
+  dds::Check(rc_.Write(rc), "RunControl CONFIGURE");
+  Event(fmt::format("run {:#x}: configure {} ({} drones, {} clock{})", run_id_, path,
+                    scenario_.vehicles.size(),
+                    scenario_.clock == ClockMode::kLockstep ? "lockstep" : "realtime",
+                    scenario_.clock == ClockMode::kRealtime ? fmt::format(" x{}", opt_.rate_factor) : ""));
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(opt_.ready_timeout_s);
+  std::array<dds_attach_t, 8> fired{};
+  while (!stop_) {
+    TakeStatus();
+    if (plant_error_) {
+      Event("plant failed to configure: " + plant_detail_);
+      return false;
+    }
+    for (const auto& [id, st] : drone_state_) {
+      if (st == shoal_DRONE_FAILSAFE) {
+        Event(fmt::format("drone {} failed to configure", id));
+        return false;
+      }
+    }
+    std::vector<std::string> missing;
+    if (!plant_ || plant_->state != shoal_PLANT_READY) missing.push_back("plant");
+    for (const VehicleSpec& v : scenario_.vehicles) {
+      auto it = drone_state_.find(v.id);
+      if (it == drone_state_.end() || it->second != shoal_DRONE_READY) {
+        missing.push_back(fmt::format("drone {}", v.id));
+      }
+    }
+    if (missing.empty()) return true;
+    if (std::chrono::steady_clock::now() > deadline) {
+      Event(fmt::format("not ready after {} s: {} (never appeared or still configuring)",
+                        opt_.ready_timeout_s, fmt::join(missing, ", ")));
+      return false;
+    }
+    waitset_.Wait(std::chrono::milliseconds(100), fired);
+  }
+  return false;
+}
+
+void SupervisorNode::TakeTruth() {
+  dds::Sample<shoal_GroundTruth> g;
+  while (truth_.TakeOne(g) > 0) {
+    if (g->run_id != run_id_) continue;
+    const std::uint32_t n = g->vehicles._length;
+    if (n != scenario_.vehicles.size()) {
+      ++truth_gaps_;
+      continue;
+    }
+    if (g->step < next_emit_) continue;  // too late, already written
+    StepRecord& r = At(g->step);
+    r.has_truth = true;
+    r.truth.resize(n);
+    r.tau_applied.resize(n);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const shoal_VehicleTruth& v = g->vehicles._buffer[i];
+      r.truth[i].eta = Vector3d(v.x, v.y, v.psi);
+      r.truth[i].nu = Vector3d(v.u, v.v, v.r);
+      r.tau_applied[i] = Vector3d(v.tau_x, v.tau_y, v.tau_n);
+    }
+    any_truth_ = true;
+    last_truth_step_ = std::max(last_truth_step_, static_cast<std::uint64_t>(g->step));
+    last_truth_wall_ns_ = WallNs();
+  }
+}
+
+void SupervisorNode::TakeTelemetry() {
+  dds::Sample<shoal_DroneTelemetry> t;
+  while (tel_.TakeOne(t) > 0) {
+    if (t->run_id != run_id_) continue;
+    auto it = index_of_.find(t->drone_id);
+    if (it == index_of_.end()) {
+      if (unknown_ids_++ == 0) Event(fmt::format("telemetry from unknown drone id {} ignored", t->drone_id));
+      continue;
+    }
+    if (t->step < next_emit_) continue;
+    StepRecord& r = At(t->step);
+    TelemetryRow row;
+    row.step = t->step;
+    row.t_s = static_cast<double>(t->step) * scenario_.ControlPeriod();
+    row.id = t->drone_id;
+    row.out.tau = V3(t->tau);
+    row.out.terms.tau = row.out.tau;
+    row.out.terms.u_c = V3(t->u_c);
+    row.out.terms.u_nn = V3(t->u_nn);
+    row.out.terms.u_r = V3(t->u_r);
+    row.out.terms.u_ca = V3(t->u_ca);
+    for (int k = 0; k < 6; ++k) row.out.terms.e[k] = t->e[k];
+    row.out.terms.c = t->c;
+    row.out.terms.w_norm = t->w_norm;
+    row.out.terms.s = t->s_robust;
+    row.out.formation_scale = t->formation_scale;
+    row.out.detour_active = t->detour_active;
+    row.out.mode = t->mode;
+    row.out.oldest_observation_age_s = t->oldest_observation_age_s;
+    if (!r.rows[it->second]) ++r.n_rows;
+    r.rows[it->second] = row;
+  }
+}
+
+void SupervisorNode::Emit(std::uint64_t step, StepRecord& r) {
+  const double t = static_cast<double>(step) * scenario_.ControlPeriod();
+  for (size_t i = 0; i < r.rows.size(); ++i) {
+    DroneSample& d = samples_[i];
+    d.id = scenario_.vehicles[i].id;
+    d.eta = r.truth[i].eta;
+    d.nu = r.truth[i].nu;
+    d.valid = r.rows[i].has_value();
+    if (!d.valid) {
+      ++telemetry_gaps_;
+      continue;
+    }
+    TelemetryRow& row = *r.rows[i];
+    row.truth = r.truth[i];
+    row.tau_applied = r.tau_applied[i];
+    csv_->Write(row);
+    d.tau_cmd = row.out.tau;
+    d.c = row.out.terms.c;
+    d.w_norm = row.out.terms.w_norm;
+    d.s = row.out.terms.s;
+    d.formation_scale = row.out.formation_scale;
+    d.detour_active = row.out.detour_active;
+    if (static_cast<int>(i) == leader_index_) {
+      if (row.out.detour_active != leader_detour_) {
+        Event(row.out.detour_active ? "leader: obstacle detour begins" : "leader: detour ends");
+      }
+      if ((row.out.formation_scale < 1.0) != (leader_scale_ < 1.0)) {
+        Event(row.out.formation_scale < 1.0 ? "formation: shrinking for a passage"
+                                            : "formation: back to full size");
+      }
+      leader_detour_ = row.out.detour_active;
+      leader_scale_ = row.out.formation_scale;
+      leader_mode_ = row.out.mode;
+    }
+  }
+  metrics_.Add(t, samples_);
+}
+
+void SupervisorNode::Flush(bool all) {
+  while (!pending_.empty()) {
+    auto it = pending_.begin();
+    StepRecord& r = it->second;
+    const bool complete = r.has_truth && r.n_rows == static_cast<int>(r.rows.size());
+    const bool stale = any_truth_ && last_truth_step_ >= it->first + kJoinWindow;
+    if (!complete && !stale && !all) break;
+    if (r.has_truth) {
+      Emit(it->first, r);
+    } else {
+      ++truth_gaps_;
+    }
+    next_emit_ = it->first + 1;
+    pending_.erase(it);
+  }
+}
+
+void SupervisorNode::Progress(bool final_line) {
+  const double t = static_cast<double>(last_truth_step_) * scenario_.ControlPeriod();
+  const char* phase = leader_detour_ ? "obstacle detour"
+                      : leader_scale_ < 1.0 ? "narrow passage"
+                                            : "formation tracking";
+  const std::string line = fmt::format(
+      "t = {:6.1f} / {:.0f} s | {} | closest pair so far {:.2f} m | misses {}", t,
+      scenario_.duration_s, phase,
+      metrics_.min_pair_distance() < 1e299 ? metrics_.min_pair_distance() : 0.0,
+      plant_ ? plant_->misses : 0);
+  if (isatty(STDERR_FILENO)) {
+    std::fprintf(stderr, "\r%s%s", line.c_str(), final_line ? "\n" : "");
+  } else {
+    std::fprintf(stderr, "%s\n", line.c_str());
+  }
+  std::fflush(stderr);
+}
+
+int SupervisorNode::Finish(int code, const std::string& reason) {
+  shoal_RunControl rc{};
+  rc.run_id = run_id_;
+  rc.command = shoal_RUN_STOP;
+  rc.step = last_truth_step_;
+  rc_.Write(rc);
+  Flush(true);
+  csv_->Flush();
+  const double wall = static_cast<double>(WallNs() - wall_start_ns_) * 1e-9;
+  nlohmann::json s = metrics_.Summary(wall);
+  s["mode"] = "distributed";
+  s["run_id"] = fmt::format("{:#x}", run_id_);
+  s["domain"] = opt_.domain;
+  s["telemetry_gaps"] = telemetry_gaps_;
+  s["truth_gaps"] = truth_gaps_;
+  if (plant_) {
+    s["misses"] = plant_->misses;
+    s["lost_drones"] = plant_->lost_drones;
+    if (plant_->latency_samples > 0) {
+      s["loop_latency_us"] = {{"p50", plant_->latency_p50_us},
+                              {"p99", plant_->latency_p99_us},
+                              {"max", plant_->latency_max_us},
+                              {"samples", plant_->latency_samples}};
+      s["late_commands"] = plant_->late_commands;
+    }
+  }
+  if (scenario_.clock == ClockMode::kRealtime) s["rate_factor"] = opt_.rate_factor;
+  // A run fails on a collision, a miss or a failsafe even if it completed.
+  int final_code = code;
+  std::string final_reason = reason;
+  if (final_code == 0) {
+    std::vector<std::string> why;
+    if (s["collisions"].get<int>() > 0) why.push_back(fmt::format("{} collision(s)", s["collisions"].get<int>()));
+    if (scenario_.clock == ClockMode::kLockstep && s["misses"].get<long>() > 0) {
+      why.push_back(fmt::format("{} missed command(s)", s["misses"].get<long>()));
+    }
+    if (s["failsafes"].get<int>() > 0) why.push_back(fmt::format("{} failsafe(s)", s["failsafes"].get<int>()));
+    if (!why.empty()) {
+      final_code = 3;
+      final_reason = fmt::format("{}", fmt::join(why, ", "));
+    }
+  }
+  s["result"] = final_code == 0 ? "ok" : (final_code == 130 ? "interrupted" : "failed");
+  s["reason"] = final_reason;
+  WriteJson(s, out_dir_ + "/summary.json");
+  Event(fmt::format("run end: {} ({})", s["result"].get<std::string>(), final_reason));
+
+  if (!opt_.plot_script.empty() && any_truth_) {
+    const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}' >> '{}/events.log' 2>&1",
+                                        opt_.plot_script, out_dir_, out_dir_);
+    events_.close();
+    const int rc_plot = std::system(cmd.c_str());
+    events_.open(out_dir_ + "/events.log", std::ios::app);
+    if (rc_plot != 0) Event(fmt::format("figures: plot script failed (status {})", rc_plot));
+  }
+  std::printf("%s\n", s.dump(2).c_str());
+  std::printf("run folder: %s\n", std::filesystem::absolute(out_dir_).string().c_str());
+  std::fflush(stdout);
+  return final_code;
+}
+
+int SupervisorNode::Run() {
+  wall_start_ns_ = WallNs();
+  if (!WaitReady()) return Finish(stop_ ? 130 : 3, stop_ ? "interrupted" : "not every process became ready");
+  shoal_RunControl rc{};
+  rc.run_id = run_id_;
+  rc.command = shoal_RUN_START;
+  std::strncpy(rc.scenario_path, std::filesystem::absolute(opt_.scenario_path).c_str(),
+               sizeof(rc.scenario_path) - 1);
+  rc.clock = scenario_.clock == ClockMode::kRealtime ? shoal_CLOCK_REALTIME : shoal_CLOCK_LOCKSTEP;
+  rc.rate_factor = opt_.rate_factor;
+  dds::Check(rc_.Write(rc), "RunControl START");
+  Event("start");
+  wall_start_ns_ = WallNs();
+  last_truth_wall_ns_ = WallNs();
+  std::int64_t last_progress = WallNs();
+  std::array<dds_attach_t, 8> fired{};
+  const double progress_period_s = isatty(STDERR_FILENO) ? 0.5 : 5.0;
+  while (!stop_) {
+    waitset_.Wait(std::chrono::milliseconds(100), fired);
+    TakeTruth();
+    TakeTelemetry();
+    TakeStatus();
+    Flush(false);
+    if (opt_.progress && static_cast<double>(WallNs() - last_progress) * 1e-9 > progress_period_s) {
+      last_progress = WallNs();
+      Progress(false);
+    }
+    if (plant_error_) break;
+    if (plant_done_) {
+      // Everything the plant wrote is on its way: drain until the last step
+      // is complete or a short grace period passed.
+      const std::uint64_t last = plant_->step > 0 ? plant_->step - 1 : 0;
+      const auto grace = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+      while (next_emit_ <= last && std::chrono::steady_clock::now() < grace && !stop_) {
+        waitset_.Wait(std::chrono::milliseconds(50), fired);
+        TakeTruth();
+        TakeTelemetry();
+        Flush(false);
+      }
+      break;
+    }
+    if (static_cast<double>(WallNs() - last_truth_wall_ns_) * 1e-9 > opt_.stall_timeout_s) {
+      Event(fmt::format("no ground truth for {} s: the plant stalled", opt_.stall_timeout_s));
+      plant_error_ = true;
+      plant_detail_ = "stalled";
+      break;
+    }
+  }
+  if (opt_.progress) Progress(true);
+  if (stop_) return Finish(130, "interrupted by a signal");
+  if (plant_error_) return Finish(3, "plant error: " + plant_detail_);
+  return Finish(0, "completed");
+}
+
+}  // namespace shoal::app

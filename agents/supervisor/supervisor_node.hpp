@@ -1,0 +1,113 @@
+#pragma once
+// The shell of shoal-supervisor: configures and starts a run over DDS,
+// records GroundTruth and DroneTelemetry, shows progress and writes the run
+// folder (telemetry.csv, events.log, summary.json, scene.json, figures).
+
+#include <atomic>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "dds/shoal_dds.hpp"
+#include "scenario/scenario.hpp"
+#include "sim/metrics.hpp"
+#include "sim/telemetry.hpp"
+
+namespace shoal::app {
+
+struct SupervisorOptions {
+  std::string scenario_path;
+  std::string out_dir;
+  dds_domainid_t domain = 0;
+  dds_duration_t liveliness_lease = shoal::dds::kDefaultLivelinessLease;
+  std::optional<ClockMode> clock;  ///< overrides the scenario's
+  double rate_factor = 1.0;        ///< realtime: simulated seconds per wall second
+  double ready_timeout_s = 30.0;   ///< wait for the plant and every drone to be READY
+  double stall_timeout_s = 30.0;   ///< abort when no ground truth arrives for this long
+  std::string plot_script;         ///< python script making the figures; empty: none
+  bool progress = true;            ///< one status line per second on stderr
+};
+
+class SupervisorNode {
+ public:
+  /// Loads and validates the scenario (throws ScenarioError) and creates the
+  /// DDS entities (throws dds::Error).
+  explicit SupervisorNode(const SupervisorOptions& options);
+  SupervisorNode(const SupervisorNode&) = delete;
+  SupervisorNode& operator=(const SupervisorNode&) = delete;
+
+  /// Runs the whole run; returns 0 on success, 3 when the run failed (a drone
+  /// missing, a collision, misses, a plant error), 130 when interrupted. The
+  /// run folder is written in every case.
+  int Run();
+  void Wake();
+
+ private:
+  struct StepRecord {
+    bool has_truth = false;
+    std::vector<VehicleState> truth;
+    std::vector<Vector3d> tau_applied;
+    std::vector<std::optional<TelemetryRow>> rows;
+    int n_rows = 0;
+  };
+
+  void Event(const std::string& what);
+  bool WaitReady();
+  void Record();
+  void TakeTruth();
+  void TakeTelemetry();
+  void TakeStatus();
+  void Flush(bool all);
+  void Emit(std::uint64_t step, StepRecord& r);
+  void Progress(bool final_line);
+  int Finish(int code, const std::string& reason);
+  StepRecord& At(std::uint64_t step);
+
+  SupervisorOptions opt_;
+  Scenario scenario_;
+  std::uint64_t run_id_;
+  std::string out_dir_;
+  std::ofstream events_;
+  std::unique_ptr<TelemetryWriter> csv_;
+  RunMetrics metrics_;
+
+  dds::Participant participant_;
+  dds::Topic<shoal_GroundTruth> t_truth_;
+  dds::Topic<shoal_DroneTelemetry> t_tel_;
+  dds::Topic<shoal_DroneStatus> t_dstatus_;
+  dds::Topic<shoal_PlantStatus> t_pstatus_;
+  dds::Topic<shoal_RunControl> t_rc_;
+  dds::Reader<shoal_GroundTruth> truth_;
+  dds::Reader<shoal_DroneTelemetry> tel_;
+  dds::Reader<shoal_DroneStatus> dstatus_;
+  dds::Reader<shoal_PlantStatus> pstatus_;
+  dds::Writer<shoal_RunControl> rc_;
+  dds::WaitSet waitset_;
+  dds::ReadCondition truth_cond_, tel_cond_, dstatus_cond_, pstatus_cond_;
+
+  std::atomic<bool> stop_{false};
+  std::map<int, int> index_of_;  // drone id -> scenario index
+  std::map<int, shoal_DroneState> drone_state_;
+  std::optional<shoal_PlantStatus> plant_;
+  bool plant_done_ = false, plant_error_ = false;
+  std::string plant_detail_;
+  std::map<std::uint64_t, StepRecord> pending_;
+  std::uint64_t next_emit_ = 0;
+  std::uint64_t last_truth_step_ = 0;
+  bool any_truth_ = false;
+  long telemetry_gaps_ = 0, truth_gaps_ = 0, unknown_ids_ = 0;
+  std::vector<DroneSample> samples_;
+  int leader_index_ = 0;
+  int leader_mode_ = 0;
+  double leader_scale_ = 1.0;
+  bool leader_detour_ = false;
+  std::int64_t wall_start_ns_ = 0;
+  std::int64_t last_truth_wall_ns_ = 0;
+  std::set<int> failsafe_reported_;
+};
+
+}  // namespace shoal::app

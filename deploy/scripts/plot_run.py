@@ -1,0 +1,706 @@
+#!/usr/bin/python3
+"""Plot the figures of one shoal run (Pham et al. 2020, Figures 5, 6, A1-A3).
+
+Usage: plot_run.py RUN_DIR [--format png|svg|pdf]
+
+Reads, from RUN_DIR:
+
+* telemetry.csv -- one row per control step and drone (x north, y east in
+  metres NED, psi in rad, body velocities u, v in m/s and r in rad/s, the
+  command tau and its terms u_c, u_nn, u_r, u_ca, the adaptation c, |W|, S,
+  the leader's formation_scale, detour flag and mode bits);
+* scene.json -- waypoints, obstacles, passages, vehicles (id, leader,
+  nominal offset delta_i) and the collision-avoidance distances;
+* summary.json (optional) -- scenario name, minimum pair distance and
+  convergence time, used for the figure titles.
+
+and writes into RUN_DIR:
+
+1. distances         pairwise distances d_ij(t), the desired distance
+                     |delta_i - delta_j| * formation_scale(t), d_in and D_out
+                     (scaled), shaded passage and detour intervals (Fig. 5, 6a);
+2. trajectories      x-y paths (East horizontal, North vertical), waypoints,
+                     obstacles, passage walls, formation snapshots (Fig. 6);
+3. velocities        u, v, r per drone (Fig. 6b-d);
+4. obstacle_distance distance of each drone to each obstacle surface (Fig. A3),
+                     only if the scene has obstacles;
+5. control_terms     per drone, norms of u_c, u_nn, u_r, u_ca and the command,
+                     and c_i, |W_i|, S_i (adaptation stays bounded).
+
+One line is printed per file written. Missing, empty or malformed inputs give a
+non-zero exit and a message naming the file; a truncated last line of
+telemetry.csv (a run still being written or cut short) is skipped with a
+warning. Curves are decimated (min/max per bucket) to at most --max-points
+points so that long runs stay quick to draw.
+"""
+
+import argparse
+import io
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
+import numpy as np  # noqa: E402
+from matplotlib.patches import Circle, Patch, Polygon  # noqa: E402
+
+PROG = "plot_run.py"
+
+COLUMNS = (
+    "t_s", "step", "id", "x", "y", "psi", "u", "v", "r",
+    "tau_x", "tau_y", "tau_n",
+    "tau_applied_x", "tau_applied_y", "tau_applied_n",
+    "u_c_x", "u_c_y", "u_c_n",
+    "u_nn_x", "u_nn_y", "u_nn_n",
+    "u_r_x", "u_r_y", "u_r_n",
+    "u_ca_x", "u_ca_y", "u_ca_n",
+    "e_x", "e_y", "e_psi", "e_u", "e_v", "e_r",
+    "c", "w_norm", "s", "formation_scale", "detour", "mode",
+    "observation_age_s",
+)
+
+DPI = 120
+DEFAULT_MAX_POINTS = 5000
+DEFAULT_SNAPSHOT_PERIOD_S = 30.0
+SCALE_EPS = 1e-9  # formation_scale below 1 - SCALE_EPS means "passage active"
+
+PASSAGE_COLOR = "tab:blue"
+DETOUR_COLOR = "tab:orange"
+
+
+class RunDataError(Exception):
+    """An input file of the run is missing or unusable (message names it)."""
+
+
+# --------------------------------------------------------------------------
+# Reading the run
+# --------------------------------------------------------------------------
+
+def read_telemetry(path, warn):
+    """Return {column: 1-D array} read from telemetry.csv.
+
+    The header must hold exactly the known columns (any order). A last line
+    without its newline, or with the wrong number of fields, is taken as
+    truncated and skipped with a warning; any other bad line is an error.
+    """
+    try:
+        with open(path, "rb") as f:
+            raw = f.read()
+    except FileNotFoundError:
+        raise RunDataError(f"{path}: no such file") from None
+    except OSError as e:
+        raise RunDataError(f"{path}: cannot read: {e.strerror}") from None
+    if not raw.strip():
+        raise RunDataError(f"{path}: file is empty")
+
+    newline = raw.find(b"\n")
+    if newline < 0:
+        raise RunDataError(f"{path}: no data rows (only a header line, or a header "
+                           "cut short)")
+    header = [h.strip() for h in raw[:newline].decode("utf-8", "replace").split(",")]
+    body = raw[newline + 1:]
+
+    unknown = [h for h in header if h not in COLUMNS]
+    if unknown:
+        raise RunDataError(f"{path}: unknown column(s) in the header: {', '.join(unknown)}")
+    missing = [c for c in COLUMNS if c not in header]
+    if missing:
+        raise RunDataError(f"{path}: header lacks column(s): {', '.join(missing)}")
+    if len(set(header)) != len(header):
+        raise RunDataError(f"{path}: duplicate column names in the header")
+
+    body = _drop_truncated_last_line(body, len(header), path, warn)
+    if not body.strip():
+        raise RunDataError(f"{path}: header only, no complete data rows")
+
+    try:
+        table = np.loadtxt(io.BytesIO(body), delimiter=",", dtype=np.float64, ndmin=2)
+    except ValueError as e:
+        raise RunDataError(f"{path}: {_describe_bad_line(body, len(header), e)}") \
+            from None
+    if table.shape[1] != len(header):
+        raise RunDataError(f"{path}: rows have {table.shape[1]} fields, "
+                           f"the header has {len(header)}")
+    columns = {h: table[:, k] for k, h in enumerate(header)}
+    return columns
+
+
+def _drop_truncated_last_line(body, n_fields, path, warn):
+    """Remove a cut-off last line of body (bytes) and warn about it."""
+    stripped = body.rstrip(b"\r\n")
+    if not stripped:
+        return body
+    cut = stripped.rfind(b"\n")
+    last = stripped[cut + 1:]
+    no_newline = not body.endswith(b"\n")
+    wrong_count = last.count(b",") + 1 != n_fields
+    if no_newline or wrong_count:
+        why = "ends without a newline" if no_newline else \
+            f"has {last.count(b',') + 1} of {n_fields} fields"
+        warn(f"{path}: last line {why}; skipping it as truncated")
+        return stripped[:cut + 1] if cut >= 0 else b""
+    return body
+
+
+def _describe_bad_line(body, n_fields, error):
+    """Name the first malformed data line (file line numbers, header = 1)."""
+    for number, line in enumerate(body.splitlines(), start=2):
+        if not line.strip():
+            continue
+        fields = line.split(b",")
+        if len(fields) != n_fields:
+            return f"line {number} has {len(fields)} fields, expected {n_fields}"
+        for k, field in enumerate(fields):
+            try:
+                float(field)
+            except ValueError:
+                text = field.decode("utf-8", "replace")
+                return f"line {number}, field {k + 1}: {text!r} is not a number"
+    return f"malformed data ({error})"
+
+
+def split_by_drone(columns):
+    """Return {drone id: {column: array sorted by step}}."""
+    ids = columns["id"]
+    drones = {}
+    for vid in np.unique(ids):
+        mask = ids == vid
+        order = np.argsort(columns["step"][mask], kind="stable")
+        drones[int(vid)] = {k: v[mask][order] for k, v in columns.items()}
+    return drones
+
+
+def read_json(path, required=True, warn=None):
+    """Load a JSON object; RunDataError (or a warning if optional) otherwise."""
+    try:
+        with open(path, "r", encoding="utf-8") as f:
+            value = json.load(f)
+    except FileNotFoundError:
+        if required:
+            raise RunDataError(f"{path}: no such file") from None
+        return None
+    except (OSError, ValueError) as e:
+        if required:
+            raise RunDataError(f"{path}: cannot parse: {e}") from None
+        warn(f"{path}: ignoring it, cannot parse: {e}")
+        return None
+    if not isinstance(value, dict):
+        if required:
+            raise RunDataError(f"{path}: not a JSON object")
+        warn(f"{path}: ignoring it, not a JSON object")
+        return None
+    return value
+
+
+def parse_scene(raw, path):
+    """Normalise scene.json into plain Python/numpy values."""
+    try:
+        vehicles = [{"id": int(v["id"]), "leader": bool(v.get("leader", False)),
+                     "offset": np.asarray(v.get("offset", [0.0, 0.0]), dtype=float)[:2]}
+                    for v in raw["vehicles"]]
+        obstacles = [{"center": np.asarray(o["center"], dtype=float)[:2],
+                      "radius": float(o.get("radius", 0.0))}
+                     for o in raw.get("obstacles") or []]
+        passages = [{"start": np.asarray(p["start"], dtype=float)[:2],
+                     "end": np.asarray(p["end"], dtype=float)[:2],
+                     "width": float(p["width"]), "delta": float(p.get("delta", 0.0))}
+                    for p in raw.get("passages") or []]
+        waypoints = np.asarray(raw.get("waypoints") or [], dtype=float).reshape(-1, 2)
+        ca = raw.get("collision_avoidance") or {}
+        collision = {"enabled": bool(ca.get("enabled", False)),
+                     "d_in": float(ca.get("d_in", 0.0)),
+                     "d_out": float(ca.get("d_out", 0.0))}
+    except (KeyError, TypeError, ValueError, IndexError) as e:
+        raise RunDataError(f"{path}: malformed scene ({type(e).__name__}: {e})") from None
+    if not vehicles:
+        raise RunDataError(f"{path}: the scene lists no vehicles")
+    return {"name": str(raw.get("name", "")), "vehicles": vehicles, "obstacles": obstacles,
+            "passages": passages, "waypoints": waypoints, "collision_avoidance": collision}
+
+
+def leader_id(scene, drones, warn):
+    """The scene's leader, or the lowest drone id if none is marked."""
+    leaders = [v["id"] for v in scene["vehicles"] if v["leader"]]
+    if leaders and leaders[0] in drones:
+        return leaders[0]
+    fallback = min(drones)
+    warn(f"no leader of scene.json found in telemetry; using drone {fallback}'s formation_scale")
+    return fallback
+
+
+def title_for(scene, summary):
+    """Figure title: scenario plus the summary's headline metrics."""
+    name = (summary or {}).get("scenario") or scene["name"] or "run"
+    parts = []
+    if summary:
+        d = summary.get("min_pair_distance_m")
+        if isinstance(d, (int, float)):
+            parts.append(f"min pair distance {d:.2f} m")
+        t = summary.get("converged_time_s", "absent")
+        if isinstance(t, (int, float)):
+            parts.append(f"converged at {t:.1f} s")
+        elif t is None:
+            parts.append("not converged")
+    return name + (" \u2014 " + ", ".join(parts) if parts else "")
+
+
+# --------------------------------------------------------------------------
+# Small numeric helpers
+# --------------------------------------------------------------------------
+
+def decimate(t, y, max_points):
+    """At most ~max_points of (t, y), keeping each bucket's min and max of y."""
+    n = len(t)
+    if n <= max_points or max_points < 4:
+        return t, y
+    buckets = max_points // 2
+    size = int(math.ceil(n / buckets))
+    buckets = int(math.ceil(n / size))
+    pad = buckets * size - n
+    yy = np.concatenate([y, np.full(pad, y[-1])]).reshape(buckets, size)
+    finite = np.where(np.isfinite(yy), yy, 0.0)
+    base = np.arange(buckets) * size
+    lo = base + np.argmin(finite, axis=1)
+    hi = base + np.argmax(finite, axis=1)
+    idx = np.unique(np.minimum(np.concatenate([lo, hi, [0, n - 1]]), n - 1))
+    return t[idx], y[idx]
+
+
+def intervals(t, mask):
+    """[(t_start, t_end)] of the runs where mask is true."""
+    if len(t) == 0 or not mask.any():
+        return []
+    m = mask.astype(np.int8)
+    edges = np.diff(np.concatenate([[0], m, [0]]))
+    starts = np.flatnonzero(edges == 1)
+    ends = np.flatnonzero(edges == -1) - 1
+    return [(t[a], t[b]) for a, b in zip(starts, ends)]
+
+
+def norm3(d, prefix, suffixes=("x", "y", "n")):
+    """Euclidean norm of the three components prefix_x, prefix_y, prefix_n."""
+    return np.sqrt(sum(d[f"{prefix}_{s}"] ** 2 for s in suffixes))
+
+
+def align(a, b):
+    """Indices into drones a and b of the steps both have."""
+    _, ia, ib = np.intersect1d(a["step"], b["step"], return_indices=True)
+    return ia, ib
+
+
+def mark_minimum(ax, t, y, what):
+    """Dot and label at the minimum of y(t); return a legend handle."""
+    k = int(np.nanargmin(y))
+    h, = ax.plot(t[k], y[k], ls="none", marker="o", ms=6, mfc="none", mec="k", mew=1.5,
+                 zorder=6, label=f"min {y[k]:.2f} m ({what}, t = {t[k]:.1f} s)")
+    return h
+
+
+def drone_colors(ids):
+    """One colour per drone id, the same in every figure."""
+    cycle = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    return {vid: cycle[k % len(cycle)] for k, vid in enumerate(sorted(ids))}
+
+
+def shade_phases(ax, phases):
+    """Shade passage/detour intervals; return legend handles for them."""
+    handles = []
+    for a, b in phases["passage"]:
+        ax.axvspan(a, b, facecolor=PASSAGE_COLOR, alpha=0.12, lw=0, zorder=0)
+    for a, b in phases["detour"]:
+        ax.axvspan(a, b, facecolor="none", edgecolor=DETOUR_COLOR, alpha=0.3, hatch="//",
+                   lw=0, zorder=0)
+    if phases["passage"]:
+        handles.append(Patch(facecolor=PASSAGE_COLOR, alpha=0.12,
+                             label="passage active (scale < 1)"))
+    if phases["detour"]:
+        handles.append(Patch(facecolor="none", edgecolor=DETOUR_COLOR, alpha=0.6, hatch="////",
+                             lw=0, label="obstacle detour"))
+    return handles
+
+
+def mission_phases(drones, lead):
+    """Time intervals of passage (leader's scale < 1) and detour (any drone)."""
+    ld = drones[lead]
+    passage = intervals(ld["t_s"], ld["formation_scale"] < 1.0 - SCALE_EPS)
+    detour_mask = np.zeros(len(ld["t_s"]), dtype=bool)
+    for d in drones.values():
+        ia, ib = align(ld, d)
+        detour_mask[ia] |= d["detour"][ib] > 0.5
+    return {"passage": passage, "detour": intervals(ld["t_s"], detour_mask)}
+
+
+# --------------------------------------------------------------------------
+# Figures
+# --------------------------------------------------------------------------
+
+def plot_distances(drones, scene, lead, phases, title, max_points):
+    """Figure 5/6a: d_ij(t), desired distances, d_in/D_out, phase shading."""
+    fig, ax = plt.subplots(figsize=(10, 5.2))
+    ids = sorted(drones)
+    offsets = {v["id"]: v["offset"] for v in scene["vehicles"]}
+    pairs = [(i, j) for k, i in enumerate(ids) for j in ids[k + 1:]]
+    ld = drones[lead]
+    t_lead, scale = ld["t_s"], ld["formation_scale"]
+    cycle = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+
+    nominal = {p: float(np.linalg.norm(offsets[p[0]] - offsets[p[1]]))
+               for p in pairs if p[0] in offsets and p[1] in offsets}
+    same_nominal = len(set(round(v, 6) for v in nominal.values())) <= 1
+
+    handles = []
+    closest = None  # (distance, t, pair)
+    for k, (i, j) in enumerate(pairs):
+        a, b = drones[i], drones[j]
+        ia, ib = align(a, b)
+        t = a["t_s"][ia]
+        dist = np.hypot(a["x"][ia] - b["x"][ib], a["y"][ia] - b["y"][ib])
+        if len(dist) and (closest is None or np.nanmin(dist) < closest[0]):
+            closest = (np.nanmin(dist), t, dist, (i, j))
+        color = cycle[k % len(cycle)]
+        h, = ax.plot(*decimate(t, dist, max_points), color=color, lw=1.4,
+                     label=f"$d_{{{i}{j}}}$")
+        handles.append(h)
+        if (i, j) in nominal and not same_nominal:
+            h, = ax.plot(*decimate(t_lead, nominal[(i, j)] * scale, max_points),
+                         color=color, ls="--", lw=1.0,
+                         label=f"desired $d_{{{i}{j}}}$")
+            handles.append(h)
+    if nominal and same_nominal:
+        value = next(iter(nominal.values()))
+        h, = ax.plot(*decimate(t_lead, value * scale, max_points), color="k", ls="--",
+                     lw=1.0, label=r"desired $\|\delta_i-\delta_j\|\cdot$scale")
+        handles.append(h)
+
+    ca = scene["collision_avoidance"]
+    if ca["enabled"]:
+        h, = ax.plot(*decimate(t_lead, ca["d_in"] * scale, max_points), color="tab:red",
+                     ls=":", lw=1.4, label=rf"$d_{{in}}$ = {ca['d_in']:g} m $\cdot$scale")
+        handles.append(h)
+        h, = ax.plot(*decimate(t_lead, ca["d_out"] * scale, max_points), color="tab:purple",
+                     ls="-.", lw=1.2, label=rf"$D_{{out}}$ = {ca['d_out']:g} m $\cdot$scale")
+        handles.append(h)
+    if closest is not None:
+        handles.append(mark_minimum(ax, closest[1], closest[2],
+                                    f"drones {closest[3][0]}-{closest[3][1]}"))
+    handles += shade_phases(ax, phases)
+
+    if not pairs:
+        ax.text(0.5, 0.5, "only one drone: no pairs", transform=ax.transAxes,
+                ha="center", va="center")
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("distance (m)")
+    ax.set_xlim(t_lead[0], t_lead[-1])
+    ax.set_ylim(bottom=0)
+    ax.grid(True, alpha=0.3)
+    if handles:
+        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                  fontsize=9, frameon=False)
+    ax.set_title(f"Pairwise distances\n{title}", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def formation_snapshots(drones, period_s):
+    """[(t, [(E, N) per drone])] every period_s seconds (at common steps)."""
+    ids = sorted(drones)
+    steps = drones[ids[0]]["step"]
+    for vid in ids[1:]:
+        steps = np.intersect1d(steps, drones[vid]["step"])
+    if len(steps) == 0 or period_s <= 0:
+        return []
+    first = drones[ids[0]]
+    t_common = first["t_s"][np.searchsorted(first["step"], steps)]
+    snaps = []
+    for t_k in np.arange(t_common[0], t_common[-1] + 1e-9, period_s):
+        step = steps[min(np.searchsorted(t_common, t_k - 1e-9), len(steps) - 1)]
+        pts = []
+        for vid in ids:
+            d = drones[vid]
+            row = np.searchsorted(d["step"], step)
+            pts.append((d["y"][row], d["x"][row]))
+        snaps.append((t_k, pts))
+    return snaps
+
+
+def passage_walls(passage):
+    """The two wall segments of a passage, each as ((N0, E0), (N1, E1))."""
+    start, end, half = passage["start"], passage["end"], passage["width"] / 2.0
+    direction = end - start
+    length = np.linalg.norm(direction)
+    if length == 0:
+        return []
+    normal = np.array([-direction[1], direction[0]]) / length
+    return [(start + s * half * normal, end + s * half * normal) for s in (1.0, -1.0)]
+
+
+def plot_trajectories(drones, scene, title, max_points, snapshot_period_s):
+    """Figure 6: x-y paths with East horizontal, North vertical."""
+    fig, ax = plt.subplots(figsize=(8.5, 8))
+    colors = drone_colors(drones)
+    handles = []
+
+    wp = scene["waypoints"]
+    if len(wp):
+        h, = ax.plot(wp[:, 1], wp[:, 0], color="0.35", ls="--", lw=1.2, marker="o",
+                     ms=4, label="reference waypoints", zorder=4)
+        handles.append(h)
+
+    walls = [w for p in scene["passages"] for w in passage_walls(p)]
+    for w0, w1 in walls:
+        ax.plot([w0[1], w1[1]], [w0[0], w1[0]], color="k", lw=3, solid_capstyle="butt",
+                zorder=3)
+    if walls:
+        handles.append(plt.Line2D([], [], color="k", lw=3, label="passage walls"))
+
+    obstacles = scene["obstacles"]
+    for o in obstacles:
+        c, r = o["center"], o["radius"]
+        ax.add_patch(Circle((c[1], c[0]), r, facecolor="0.4", edgecolor="k", zorder=4))
+        ax.plot(c[1], c[0], ls="none", marker="X", ms=9, color="0.2", mec="k", zorder=5)
+    if obstacles:
+        label = (f"obstacle (r = {obstacles[0]['radius']:g} m)" if len(obstacles) == 1
+                 else "obstacles (centre; circle = radius)")
+        handles.append(plt.Line2D([], [], ls="none", marker="X", ms=9, color="0.2", mec="k",
+                                  label=label))
+
+    for t_k, pts in formation_snapshots(drones, snapshot_period_s):
+        pts = np.asarray(pts)
+        if len(pts) >= 3:  # order around the centroid: a simple polygon
+            centre = pts.mean(axis=0)
+            pts = pts[np.argsort(np.arctan2(pts[:, 1] - centre[1], pts[:, 0] - centre[0]))]
+        ax.add_patch(Polygon(pts, closed=len(pts) >= 3, fill=True, facecolor="0.85",
+                             edgecolor="0.45", lw=0.8, alpha=0.45, zorder=1))
+        top = pts[np.argmax(pts[:, 1])]
+        ax.annotate(f"{t_k:.0f} s", (top[0], top[1]), xytext=(0, 4),
+                    textcoords="offset points", ha="center", fontsize=7, color="0.25",
+                    zorder=6)
+    if snapshot_period_s > 0 and len(drones) >= 2:
+        handles.append(Patch(facecolor="0.85", edgecolor="0.3",
+                             label=f"formation every {snapshot_period_s:g} s"))
+
+    for vid, d in sorted(drones.items()):
+        e, n = _decimate_path(d, max_points)
+        h, = ax.plot(e, n, color=colors[vid], lw=1.5, label=f"drone {vid}", zorder=7)
+        handles.append(h)
+        ax.plot(d["y"][0], d["x"][0], marker="o", ms=8, mfc="white", mec=colors[vid],
+                mew=2, ls="none", zorder=8)
+        ax.plot(d["y"][-1], d["x"][-1], marker="s", ms=6, color=colors[vid], ls="none",
+                zorder=8)
+    handles.append(plt.Line2D([], [], marker="o", ms=8, mfc="white", mec="k", mew=2,
+                              ls="none", label="start"))
+    handles.append(plt.Line2D([], [], marker="s", ms=6, color="k", ls="none", label="end"))
+
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("East y (m)")
+    ax.set_ylabel("North x (m)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9,
+              frameon=False)
+    ax.set_title(f"Trajectories (NED, seen from above)\n{title}", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def _decimate_path(d, max_points):
+    """Evenly strided (E, N) of a path, always keeping the last point."""
+    n = len(d["x"])
+    stride = max(1, int(math.ceil(n / max_points)))
+    idx = np.unique(np.append(np.arange(0, n, stride), n - 1))
+    return d["y"][idx], d["x"][idx]
+
+
+def plot_velocities(drones, title, max_points):
+    """Figure 6b-d: u, v, r per drone, three stacked panels."""
+    fig, axes = plt.subplots(3, 1, figsize=(10, 7.5), sharex=True)
+    colors = drone_colors(drones)
+    panels = (("u", "surge u (m/s)"), ("v", "sway v (m/s)"), ("r", "yaw rate r (rad/s)"))
+    for ax, (key, label) in zip(axes, panels):
+        for vid, d in sorted(drones.items()):
+            ax.plot(*decimate(d["t_s"], d[key], max_points), color=colors[vid], lw=1.1,
+                    label=f"drone {vid}")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize=9, ncol=len(drones))
+    axes[-1].set_xlabel("time t (s)")
+    t0 = min(d["t_s"][0] for d in drones.values())
+    t1 = max(d["t_s"][-1] for d in drones.values())
+    axes[-1].set_xlim(t0, t1)
+    axes[0].set_title(f"Body-frame velocities\n{title}", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def plot_obstacle_distance(drones, scene, phases, title, max_points):
+    """Figure A3: each drone's distance to each obstacle's surface."""
+    fig, ax = plt.subplots(figsize=(10, 5))
+    colors = drone_colors(drones)
+    styles = ("-", "--", "-.", ":")
+    handles = []
+    multi = len(scene["obstacles"]) > 1
+    closest = None
+    for k, o in enumerate(scene["obstacles"]):
+        c, r = o["center"], o["radius"]
+        for vid, d in sorted(drones.items()):
+            dist = np.hypot(d["x"] - c[0], d["y"] - c[1]) - r
+            if closest is None or np.nanmin(dist) < closest[0]:
+                closest = (np.nanmin(dist), d["t_s"], dist,
+                           f"drone {vid}" + (f", obstacle {k + 1}" if multi else ""))
+            label = f"drone {vid}" + (f", obstacle {k + 1} at ({c[0]:g}, {c[1]:g})"
+                                      if multi else "")
+            h, = ax.plot(*decimate(d["t_s"], dist, max_points), color=colors[vid],
+                         ls=styles[k % len(styles)], lw=1.3, label=label)
+            handles.append(h)
+    handles.append(mark_minimum(ax, closest[1], closest[2], closest[3]))
+    h = ax.axhline(0.0, color="k", lw=1.0, label="obstacle surface")
+    handles.append(h)
+    handles += shade_phases(ax, phases)
+    t0 = min(d["t_s"][0] for d in drones.values())
+    t1 = max(d["t_s"][-1] for d in drones.values())
+    ax.set_xlim(t0, t1)
+    ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("distance to obstacle surface (m)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9,
+              frameon=False)
+    if not multi:
+        c, r = scene["obstacles"][0]["center"], scene["obstacles"][0]["radius"]
+        where = f"obstacle at ({c[0]:g}, {c[1]:g}) m, r = {r:g} m"
+    else:
+        where = f"{len(scene['obstacles'])} obstacles"
+    ax.set_title(f"Distance to obstacle surface ({where})\n{title}", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def plot_control_terms(drones, title, max_points):
+    """Per drone: term norms (left) and adaptation c, |W|, S (right)."""
+    n = len(drones)
+    fig, axes = plt.subplots(n, 2, figsize=(14, 2.9 * n + 0.8), sharex=True, squeeze=False,
+                             gridspec_kw={"width_ratios": [1.5, 1]})
+    terms = (("tau_applied", r"$\|\tau\|$ applied (saturated)", "0.7", 3.0),
+             ("tau", r"$\|\tau\|$ command", "k", 1.0),
+             ("u_c", r"$\|u_c\|$", "tab:blue", 1.0),
+             ("u_nn", r"$\|u_{nn}\|$", "tab:green", 1.0),
+             ("u_r", r"$\|u_r\|$", "tab:purple", 1.0),
+             ("u_ca", r"$\|u_{ca}\|$", "tab:red", 1.0))
+    for row, (vid, d) in enumerate(sorted(drones.items())):
+        t = d["t_s"]
+        left, right = axes[row]
+        for key, label, color, lw in terms:
+            left.plot(*decimate(t, norm3(d, key), max_points), color=color, lw=lw,
+                      label=label)
+        left.set_ylabel(f"drone {vid}\nnorm of (X, Y, N)\n(N, N\u00b7m)")
+        left.grid(True, alpha=0.3)
+
+        h_c, = right.plot(*decimate(t, d["c"], max_points), color="tab:blue", lw=1.2,
+                          label=r"$c_i$")
+        h_s, = right.plot(*decimate(t, d["s"], max_points), color="tab:green", lw=1.2,
+                          label=r"$S_i$")
+        right.set_ylabel(r"$c_i$, $S_i$")
+        right.grid(True, alpha=0.3)
+        twin = right.twinx()
+        h_w, = twin.plot(*decimate(t, d["w_norm"], max_points), color="tab:red", lw=1.2,
+                         label=r"$\|\hat W_i\|$")
+        twin.set_ylabel(r"$\|\hat W_i\|$", color="tab:red")
+        twin.tick_params(axis="y", colors="tab:red")
+        if row == 0:  # legends above the first row, clear of the curves
+            left.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), fontsize=9, ncol=6,
+                        frameon=False, columnspacing=1.2, handlelength=1.6)
+            right.legend(handles=[h_c, h_s, h_w], loc="lower center",
+                         bbox_to_anchor=(0.5, 1.0), fontsize=9, ncol=3, frameon=False)
+    t0 = min(d["t_s"][0] for d in drones.values())
+    t1 = max(d["t_s"][-1] for d in drones.values())
+    for ax in axes[-1]:
+        ax.set_xlabel("time t (s)")
+        ax.set_xlim(t0, t1)
+    fig.suptitle(f"Control terms and adaptation\n{title}", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+# --------------------------------------------------------------------------
+# Driver
+# --------------------------------------------------------------------------
+
+def make_figures(run_dir, max_points, snapshot_period_s, warn):
+    """Read the run and return [(basename, Figure)] in the documented order."""
+    if not os.path.isdir(run_dir):
+        raise RunDataError(f"{run_dir}: not a directory")
+    scene_path = os.path.join(run_dir, "scene.json")
+    scene = parse_scene(read_json(scene_path), scene_path)
+    columns = read_telemetry(os.path.join(run_dir, "telemetry.csv"), warn)
+    summary = read_json(os.path.join(run_dir, "summary.json"), required=False, warn=warn)
+
+    drones = split_by_drone(columns)
+    del columns
+    unknown = sorted(set(drones) - {v["id"] for v in scene["vehicles"]})
+    if unknown:
+        warn(f"drone id(s) {unknown} of telemetry.csv are not in scene.json; "
+             "their desired distances are not drawn")
+    lead = leader_id(scene, drones, warn)
+    phases = mission_phases(drones, lead)
+    title = title_for(scene, summary)
+
+    figures = [("distances", plot_distances(drones, scene, lead, phases, title, max_points)),
+               ("trajectories",
+                plot_trajectories(drones, scene, title, max_points, snapshot_period_s)),
+               ("velocities", plot_velocities(drones, title, max_points))]
+    if scene["obstacles"]:
+        figures.append(("obstacle_distance",
+                        plot_obstacle_distance(drones, scene, phases, title, max_points)))
+    figures.append(("control_terms", plot_control_terms(drones, title, max_points)))
+    return figures
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(
+        prog=PROG,
+        description="Plot the figures of a shoal run (pairwise distances, trajectories, "
+                    "velocities, obstacle distances, control terms) into RUN_DIR.")
+    parser.add_argument("run_dir", metavar="RUN_DIR",
+                        help="folder with telemetry.csv, scene.json and optionally "
+                             "summary.json (written by shoal-sim --out)")
+    parser.add_argument("--format", choices=("png", "svg", "pdf"), default="png",
+                        help="image format of the figures (default: png)")
+    parser.add_argument("--max-points", type=int, default=DEFAULT_MAX_POINTS,
+                        help="at most this many points per curve (default: %(default)s)")
+    parser.add_argument("--snapshot-period", type=float, default=DEFAULT_SNAPSHOT_PERIOD_S,
+                        metavar="SECONDS",
+                        help="draw the formation every SECONDS on the trajectory plot, "
+                             "0 for none (default: %(default)g)")
+    return parser.parse_args(argv)
+
+
+def main(argv=None):
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+
+    def warn(message):
+        print(f"{PROG}: warning: {message}", file=sys.stderr)
+
+    try:
+        figures = make_figures(args.run_dir, max(args.max_points, 4), args.snapshot_period,
+                               warn)
+    except RunDataError as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return 1
+    for name, fig in figures:
+        path = os.path.join(args.run_dir, f"{name}.{args.format}")
+        try:
+            fig.savefig(path, dpi=DPI, format=args.format)
+        except OSError as e:
+            print(f"{PROG}: error: cannot write {path}: {e.strerror}", file=sys.stderr)
+            return 1
+        finally:
+            plt.close(fig)
+        print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

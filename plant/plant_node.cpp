@@ -1,0 +1,344 @@
+#include "plant_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <thread>
+
+#include "dds/adapters.hpp"
+#include "app/process.hpp"
+
+namespace shoal::app {
+namespace {
+
+constexpr dds_attach_t kCmdToken = 1;
+constexpr dds_attach_t kAcousticToken = 2;
+constexpr dds_attach_t kRunControlToken = 3;
+
+std::chrono::nanoseconds Seconds(double s) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const size_t k = static_cast<size_t>(std::min<double>(v.size() - 1, q * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  return v[k];
+}
+
+}  // namespace
+
+PlantNode::PlantNode(const PlantOptions& o)
+    : opt_(o),
+      participant_(o.domain),
+      t_meas_(participant_),
+      t_cmd_(participant_),
+      t_acoustic_(participant_),
+      t_truth_(participant_),
+      t_status_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
+      t_rc_(participant_),
+      drones_sub_(participant_, {dds::kAllDronesPartition}),
+      cmd_(drones_sub_, t_cmd_),
+      acoustic_(drones_sub_, t_acoustic_),
+      truth_(participant_, t_truth_),
+      status_(participant_, t_status_),
+      rc_(participant_, t_rc_),
+      waitset_(participant_),
+      cmd_cond_(cmd_),
+      acoustic_cond_(acoustic_),
+      rc_cond_(rc_) {
+  waitset_.Attach(cmd_cond_, kCmdToken);
+  waitset_.Attach(acoustic_cond_, kAcousticToken);
+  waitset_.Attach(rc_cond_, kRunControlToken);
+}
+
+void PlantNode::Wake() {
+  stop_ = true;
+  waitset_.Wake();
+}
+
+void PlantNode::PublishStatus(shoal_PlantState state, const std::string& detail) {
+  shoal_PlantStatus s{};
+  s.run_id = run_id_;
+  s.step = world_ ? world_->step() : 0;
+  s.stamp_ns = world_ ? std::llround(world_->time() * 1e9) : 0;
+  s.state = state;
+  s.misses = static_cast<std::int32_t>(misses_);
+  std::strncpy(s.detail, detail.c_str(), sizeof(s.detail) - 1);
+  s.lost_drones = static_cast<std::int32_t>(
+      std::count_if(drones_.begin(), drones_.end(), [](const Drone& d) { return d.lost; }));
+  s.latency_samples = static_cast<std::int64_t>(latencies_us_.size());
+  s.latency_p50_us = Percentile(latencies_us_, 0.50);
+  s.latency_p99_us = Percentile(latencies_us_, 0.99);
+  s.latency_max_us = latencies_us_.empty()
+                         ? 0.0
+                         : *std::max_element(latencies_us_.begin(), latencies_us_.end());
+  s.late_commands = static_cast<std::int32_t>(late_);
+  const dds_return_t rc = status_.Write(s);
+  if (rc < 0) spdlog::warn("PlantStatus write failed: {}", dds::RetcodeText(rc));
+}
+
+bool PlantNode::Configure(const shoal_RunControl& rc) {
+  run_id_ = rc.run_id;
+  clock_ = rc.clock == shoal_CLOCK_REALTIME ? ClockMode::kRealtime : ClockMode::kLockstep;
+  rate_factor_ = rc.rate_factor > 0.0 ? rc.rate_factor : 1.0;
+  drones_.clear();
+  world_.reset();
+  try {
+    scenario_ = LoadScenario(rc.scenario_path);
+    world_.emplace(*scenario_);
+  } catch (const std::exception& e) {
+    spdlog::error("run {:#x}: cannot configure: {}", run_id_, e.what());
+    PublishStatus(shoal_PLANT_ERROR, std::string("configure failed: ") + e.what());
+    return false;
+  }
+  for (const VehicleSpec& v : scenario_->vehicles) {
+    Drone d;
+    d.id = v.id;
+    d.pub = std::make_unique<dds::Publisher>(participant_,
+                                             std::vector<std::string>{dds::DronePartition(v.id)});
+    d.writer = std::make_unique<dds::Writer<shoal_Measurement>>(*d.pub, t_meas_);
+    drones_.push_back(std::move(d));
+  }
+  // Handshake: every drone's Measurement reader, every drone's command
+  // writer and the supervisor's GroundTruth reader must have matched before
+  // the first (volatile) sample is written.
+  const auto deadline = std::chrono::steady_clock::now() + Seconds(opt_.match_timeout_s);
+  for (;;) {
+    std::vector<int> missing;
+    for (const Drone& d : drones_)
+      if (d.writer->MatchedReaders() < 1) missing.push_back(d.id);
+    const bool cmds = cmd_.MatchedWriters() >= static_cast<int>(drones_.size());
+    const bool sup = truth_.MatchedReaders() >= 1;
+    if (missing.empty() && cmds && sup) break;
+    if (stop_ || std::chrono::steady_clock::now() > deadline) {
+      std::string who;
+      for (int id : missing) who += " drone " + std::to_string(id);
+      if (!cmds) who += " (command writers)";
+      if (!sup) who += " supervisor";
+      spdlog::error("run {:#x}: not matched within {} s:{}", run_id_, opt_.match_timeout_s, who);
+      PublishStatus(shoal_PLANT_ERROR, "not matched:" + who);
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  latencies_us_.clear();
+  latencies_us_.reserve(scenario_->Steps() * drones_.size());
+  misses_ = late_ = 0;
+  spdlog::info("run {:#x}: configured {} ({} vehicles, {} steps, {} clock), ready", run_id_,
+               scenario_->name, drones_.size(), scenario_->Steps(),
+               clock_ == ClockMode::kLockstep ? "lockstep" : "realtime");
+  PublishStatus(shoal_PLANT_READY, "configured");
+  return true;
+}
+
+bool PlantNode::AllAnswered() const {
+  for (const Drone& d : drones_) {
+    if (d.lost) continue;
+    if (!d.got || d.acoustic_got < d.acoustic_needed) return false;
+  }
+  return true;
+}
+
+void PlantNode::TakeInputs(std::uint64_t step) {
+  dds::Sample<shoal_ThrustCommand> c;
+  const std::int64_t now = WallNs();
+  while (cmd_.TakeOne(c) > 0) {
+    if (c->run_id != run_id_) continue;
+    const int idx = world_->IndexOf(c->drone_id);
+    if (idx < 0) {
+      spdlog::warn("command from unknown drone id {} ignored", c->drone_id);
+      continue;
+    }
+    Drone& d = drones_[idx];
+    if (clock_ == ClockMode::kRealtime && d.published_wall_ns > 0 && c->step == step) {
+      latencies_us_.push_back(static_cast<double>(now - d.published_wall_ns) * 1e-3);
+    }
+    if (c->step != step) {
+      if (c->step < step) ++late_;
+      continue;
+    }
+    const Vector3d tau(c->tau_x, c->tau_y, c->tau_n);
+    d.tau = c->valid && tau.allFinite() ? tau : Vector3d::Zero();
+    d.got = true;
+    d.acoustic_needed = c->acoustic_sent;
+  }
+  dds::Sample<shoal_AcousticOut> a;
+  while (acoustic_.TakeOne(a) > 0) {
+    if (a->run_id != run_id_) continue;
+    const int idx = world_->IndexOf(a->drone_id);
+    if (idx < 0) {
+      spdlog::warn("acoustic message from unknown drone id {} ignored", a->drone_id);
+      continue;
+    }
+    ++drones_[idx].acoustic_got;
+    acoustic_inbox_.emplace_back(
+        idx, AcousticMessage{a->drone_id, dds::SecondsFromNs(a->sent_ns), a->formation_scale});
+  }
+}
+
+void PlantNode::PublishTruth() {
+  shoal_GroundTruth& g = truth_sample_.get();
+  g.run_id = run_id_;
+  g.step = world_->step();
+  g.stamp_ns = std::llround(world_->time() * 1e9);
+  dds::ReserveSequence(g.vehicles, shoal_MAX_VEHICLES);
+  g.vehicles._length = static_cast<std::uint32_t>(world_->size());
+  for (int i = 0; i < world_->size(); ++i) {
+    const VehicleTruth& t = world_->truth()[i];
+    shoal_VehicleTruth& v = g.vehicles._buffer[i];
+    v.id = t.id;
+    v.x = t.state.eta[0];
+    v.y = t.state.eta[1];
+    v.psi = t.state.eta[2];
+    v.u = t.state.nu[0];
+    v.v = t.state.nu[1];
+    v.r = t.state.nu[2];
+    v.tau_x = t.tau_applied[0];
+    v.tau_y = t.tau_applied[1];
+    v.tau_n = t.tau_applied[2];
+  }
+  const dds_return_t rc = truth_.Write(g);
+  if (rc < 0) spdlog::warn("GroundTruth write failed: {}", dds::RetcodeText(rc));
+}
+
+void PlantNode::Step(bool realtime, std::int64_t window_end_ns) {
+  const std::uint64_t k = world_->step();
+  for (size_t i = 0; i < drones_.size(); ++i) {
+    Drone& d = drones_[i];
+    d.got = false;
+    d.acoustic_needed = d.acoustic_got = 0;
+    if (d.lost) continue;
+    world_->Measure(static_cast<int>(i), m_);
+    dds::ToIdl(m_, d.id, run_id_, wire_.get());
+    d.published_wall_ns = WallNs();
+    const dds_return_t rc = d.writer->Write(wire_.get());
+    if (rc < 0) spdlog::warn("step {}: measurement to drone {} failed: {}", k, d.id, dds::RetcodeText(rc));
+  }
+  // Wait for every live drone's command for step k (and the acoustic messages
+  // it says it sent), up to the timeout (lockstep) or the step's window
+  // (realtime).
+  const std::int64_t deadline =
+      realtime ? window_end_ns : WallNs() + static_cast<std::int64_t>(opt_.step_timeout_s * 1e9);
+  std::array<dds_attach_t, 4> fired{};
+  for (;;) {
+    TakeInputs(k);
+    if (AllAnswered() || stop_) break;
+    const std::int64_t left = deadline - WallNs();
+    if (left <= 0) break;
+    waitset_.Wait(static_cast<dds_duration_t>(left), fired);
+    if (waitset_.WakeRequested()) break;
+  }
+  for (size_t i = 0; i < drones_.size(); ++i) {
+    Drone& d = drones_[i];
+    if (d.lost) continue;
+    if (d.got) {
+      d.consecutive_misses = 0;
+    } else if (!stop_) {
+      ++misses_;
+      if (++d.consecutive_misses >= opt_.lost_after_misses && !realtime) {
+        d.lost = true;
+        d.tau.setZero();  // a silent drone's thrusters time out
+        spdlog::error("drone {} lost: no command for {} steps in a row (step {})", d.id,
+                      d.consecutive_misses, k);
+        PublishStatus(shoal_PLANT_RUNNING, "drone " + std::to_string(d.id) + " lost");
+      } else if (d.consecutive_misses == 1 && !realtime) {
+        spdlog::warn("step {}: no command from drone {} within {} s, holding the last one", k,
+                     d.id, opt_.step_timeout_s);
+      }
+    }
+    world_->SetCommand(static_cast<int>(i), d.tau);
+  }
+  // Relay acoustic messages in sender order (deterministic inbox order).
+  std::stable_sort(acoustic_inbox_.begin(), acoustic_inbox_.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [idx, msg] : acoustic_inbox_) world_->SendAcoustic(idx, msg);
+  acoustic_inbox_.clear();
+  PublishTruth();
+  world_->Advance();
+}
+
+bool PlantNode::WaitForStart() {
+  dds::Sample<shoal_RunControl> rc;
+  std::array<dds_attach_t, 4> fired{};
+  while (!stop_) {
+    while (rc_.TakeOne(rc) > 0) {
+      if (rc->run_id == 0) continue;
+      if (rc->command == shoal_RUN_CONFIGURE && rc->run_id != run_id_) {
+        Configure(*rc);
+      } else if (rc->command == shoal_RUN_START && rc->run_id == run_id_ && world_) {
+        return true;
+      } else if (rc->command == shoal_RUN_STOP && rc->run_id == run_id_) {
+        stop_requested_ = true;
+        return false;
+      }
+    }
+    // Drain commands that may arrive before START (none should).
+    waitset_.Wait(std::chrono::milliseconds(200), fired);
+    if (waitset_.WakeRequested()) break;
+  }
+  return false;
+}
+
+int PlantNode::Run() {
+  spdlog::info("plant up on domain {}, waiting for run control", opt_.domain);
+  if (!WaitForStart()) return stop_ ? 130 : 0;
+  const bool realtime = clock_ == ClockMode::kRealtime;
+  PublishStatus(shoal_PLANT_RUNNING, "running");
+  spdlog::info("run {:#x}: start", run_id_);
+  const std::uint64_t steps = scenario_->Steps();
+  const double period_wall_s = world_->control_period() / rate_factor_;
+  const std::int64_t t0 = WallNs();
+  std::int64_t last_status = t0;
+  dds::Sample<shoal_RunControl> rc;
+  while (world_->step() < steps && !stop_) {
+    const std::uint64_t k = world_->step();
+    std::int64_t window_end = 0;
+    if (realtime) {
+      const std::int64_t start = t0 + static_cast<std::int64_t>(k * period_wall_s * 1e9);
+      while (WallNs() < start && !stop_) {
+        std::this_thread::sleep_for(std::chrono::nanoseconds(start - WallNs()));
+      }
+      // Commands must arrive within the first half of the period to act in it.
+      window_end = start + static_cast<std::int64_t>(0.5 * period_wall_s * 1e9);
+    }
+    Step(realtime, window_end);
+    if (WallNs() - last_status > 1'000'000'000) {
+      last_status = WallNs();
+      PublishStatus(shoal_PLANT_RUNNING, "running");
+    }
+    while (rc_.TakeOne(rc) > 0) {
+      if (rc->run_id == run_id_ && rc->command == shoal_RUN_STOP) stop_requested_ = true;
+    }
+    if (stop_requested_) break;
+  }
+  const bool completed = world_->step() >= steps;
+  const double wall = static_cast<double>(WallNs() - t0) * 1e-9;
+  spdlog::info("run {:#x}: {} after {} steps ({:.3f} s simulated in {:.3f} s wall), {} misses",
+               run_id_, completed ? "done" : "stopped", world_->step(), world_->time(), wall,
+               misses_);
+  PublishStatus(completed ? shoal_PLANT_DONE : shoal_PLANT_ERROR,
+                completed ? "completed" : (stop_ ? "interrupted" : "stopped by the supervisor"));
+  // Stay until the supervisor says STOP, so reliable samples still in flight
+  // are delivered before our writers go away.
+  const auto deadline = std::chrono::steady_clock::now() + Seconds(opt_.stop_timeout_s);
+  std::array<dds_attach_t, 4> fired{};
+  while (!stop_requested_ && !stop_ && std::chrono::steady_clock::now() < deadline) {
+    waitset_.Wait(std::chrono::milliseconds(100), fired);
+    while (rc_.TakeOne(rc) > 0) {
+      if (rc->run_id == run_id_ && rc->command == shoal_RUN_STOP) stop_requested_ = true;
+    }
+    dds::Sample<shoal_ThrustCommand> c;
+    while (cmd_.TakeOne(c) > 0) {
+    }
+    dds::Sample<shoal_AcousticOut> a;
+    while (acoustic_.TakeOne(a) > 0) {
+    }
+  }
+  if (stop_) return 130;
+  return completed ? 0 : 1;
+}
+
+}  // namespace shoal::app

@@ -1,0 +1,93 @@
+#pragma once
+// The shell of shoal-plant: the simulated world (common/sim) behind DDS. It
+// publishes each drone's Measurement in that drone's partition, applies the
+// drones' ThrustCommands (zero-order hold, saturated), relays AcousticOut
+// messages through the world's acoustic channel and publishes GroundTruth.
+
+#include <atomic>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "dds/shoal_dds.hpp"
+#include "scenario/scenario.hpp"
+#include "sim/world.hpp"
+
+namespace shoal::app {
+
+struct PlantOptions {
+  dds_domainid_t domain = 0;
+  dds_duration_t liveliness_lease = shoal::dds::kDefaultLivelinessLease;
+  double step_timeout_s = 2.0;   ///< lockstep: wall-clock wait for a drone's command
+  int lost_after_misses = 3;     ///< consecutive misses after which a drone is lost
+  double match_timeout_s = 20.0; ///< wait for every drone and the supervisor to match
+  double stop_timeout_s = 30.0;  ///< after the run, wait this long for STOP
+};
+
+class PlantNode {
+ public:
+  explicit PlantNode(const PlantOptions& options);
+  PlantNode(const PlantNode&) = delete;
+  PlantNode& operator=(const PlantNode&) = delete;
+
+  /// 0: run completed; 1: error; 130: interrupted.
+  int Run();
+  void Wake();
+
+ private:
+  struct Drone {
+    int id = 0;
+    std::unique_ptr<dds::Publisher> pub;
+    std::unique_ptr<dds::Writer<shoal_Measurement>> writer;
+    Vector3d tau = Vector3d::Zero();  // held command
+    bool got = false;                 // command for the current step received
+    std::uint32_t acoustic_needed = 0, acoustic_got = 0;
+    int consecutive_misses = 0;
+    bool lost = false;
+    std::int64_t published_wall_ns = 0;
+  };
+
+  bool Configure(const shoal_RunControl& rc);
+  bool WaitForStart();
+  void Step(bool realtime, std::int64_t window_end_wall_ns);
+  void TakeInputs(std::uint64_t step);
+  void PublishTruth();
+  void PublishStatus(shoal_PlantState state, const std::string& detail);
+  bool AllAnswered() const;
+
+  PlantOptions opt_;
+  dds::Participant participant_;
+  dds::Topic<shoal_Measurement> t_meas_;
+  dds::Topic<shoal_ThrustCommand> t_cmd_;
+  dds::Topic<shoal_AcousticOut> t_acoustic_;
+  dds::Topic<shoal_GroundTruth> t_truth_;
+  dds::Topic<shoal_PlantStatus> t_status_;
+  dds::Topic<shoal_RunControl> t_rc_;
+  dds::Subscriber drones_sub_;
+  dds::Reader<shoal_ThrustCommand> cmd_;
+  dds::Reader<shoal_AcousticOut> acoustic_;
+  dds::Writer<shoal_GroundTruth> truth_;
+  dds::Writer<shoal_PlantStatus> status_;
+  dds::Reader<shoal_RunControl> rc_;
+  dds::WaitSet waitset_;
+  dds::ReadCondition cmd_cond_;
+  dds::ReadCondition acoustic_cond_;
+  dds::ReadCondition rc_cond_;
+
+  std::atomic<bool> stop_{false};
+  bool stop_requested_ = false;  // RunControl STOP for this run
+  std::uint64_t run_id_ = 0;
+  ClockMode clock_ = ClockMode::kLockstep;
+  double rate_factor_ = 1.0;
+  std::optional<Scenario> scenario_;
+  std::optional<World> world_;
+  std::vector<Drone> drones_;
+  std::vector<std::pair<int, AcousticMessage>> acoustic_inbox_;
+  long misses_ = 0, late_ = 0;
+  std::vector<double> latencies_us_;
+  Measurement m_;
+  dds::Sample<shoal_Measurement> wire_;
+  dds::Sample<shoal_GroundTruth> truth_sample_;
+};
+
+}  // namespace shoal::app
