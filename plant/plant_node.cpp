@@ -137,7 +137,7 @@ bool PlantNode::Configure(const shoal_RunControl& rc) {
 bool PlantNode::AllAnswered() const {
   for (const Drone& d : drones_) {
     if (d.lost) continue;
-    if (!d.got || d.acoustic_got < d.acoustic_needed) return false;
+    if (!d.got || d.acoustic_received < d.acoustic_sent) return false;
   }
   return true;
 }
@@ -163,7 +163,7 @@ void PlantNode::TakeInputs(std::uint64_t step) {
     const Vector3d tau(c->tau_x, c->tau_y, c->tau_n);
     d.tau = c->valid && tau.allFinite() ? tau : Vector3d::Zero();
     d.got = true;
-    d.acoustic_needed = c->acoustic_sent;
+    d.acoustic_sent = c->acoustic_sent;
   }
   dds::Sample<shoal_AcousticOut> a;
   while (acoustic_.TakeOne(a) > 0) {
@@ -173,7 +173,7 @@ void PlantNode::TakeInputs(std::uint64_t step) {
       spdlog::warn("acoustic message from unknown drone id {} ignored", a->drone_id);
       continue;
     }
-    ++drones_[idx].acoustic_got;
+    ++drones_[idx].acoustic_received;
     acoustic_inbox_.emplace_back(
         idx, AcousticMessage{a->drone_id, dds::SecondsFromNs(a->sent_ns), a->formation_scale});
   }
@@ -209,7 +209,6 @@ void PlantNode::Step(bool realtime, std::int64_t window_end_ns) {
   for (size_t i = 0; i < drones_.size(); ++i) {
     Drone& d = drones_[i];
     d.got = false;
-    d.acoustic_needed = d.acoustic_got = 0;
     if (d.lost) continue;
     world_->Measure(static_cast<int>(i), m_);
     dds::ToIdl(m_, d.id, run_id_, wire_.get());

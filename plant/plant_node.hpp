@@ -41,7 +41,9 @@ class PlantNode {
     std::unique_ptr<dds::Writer<shoal_Measurement>> writer;
     Vector3d tau = Vector3d::Zero();  // held command
     bool got = false;                 // command for the current step received
-    std::uint32_t acoustic_needed = 0, acoustic_got = 0;
+    // Acoustic messages the drone says it has sent in this run (cumulative,
+    // from its latest command) and those received here so far.
+    std::uint32_t acoustic_sent = 0, acoustic_received = 0;
     int consecutive_misses = 0;
     bool lost = false;
     std::int64_t published_wall_ns = 0;
