@@ -33,8 +33,12 @@ endfunction()
 
 add_subdirectory(common)
 add_subdirectory(idl)
+# The shoal executables land together in <build>/bin, where the launcher and
+# the system tests look for them.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 add_subdirectory(plant)
 add_subdirectory(agents)
+unset(CMAKE_RUNTIME_OUTPUT_DIRECTORY)
 
 if(SHOAL_BUILD_TESTS)
   enable_testing()

@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   std::string level = "info", clock;
   int domain = 0;
   double lease_ms = 500.0;
-  bool no_progress = false, list_topics = false;
+  bool no_progress = false, list_topics = false, print_vehicles = false;
   app.add_option("scenario", opt.scenario_path, "scenario YAML file")->check(CLI::ExistingFile);
   app.add_option("--out", opt.out_dir, "run folder to write")->capture_default_str();
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
@@ -45,10 +45,29 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--no-progress", no_progress, "no progress line on stderr");
   app.add_flag("--list-topics", list_topics, "print the topic table and exit");
+  app.add_flag("--print-vehicles", print_vehicles,
+               "validate the scenario, print its vehicle ids (one per line, leader first) and exit");
   CLI11_PARSE(app, argc, argv);
   if (list_topics) {
     std::cout << shoal::dds::TopicTable();
     return 0;
+  }
+  if (print_vehicles) {
+    if (opt.scenario_path.empty()) {
+      std::cerr << "shoal-supervisor: --print-vehicles needs a scenario file\n";
+      return 2;
+    }
+    try {
+      const shoal::Scenario s = shoal::LoadScenario(opt.scenario_path);
+      for (const auto& v : s.vehicles)
+        if (v.leader) std::cout << v.id << "\n";
+      for (const auto& v : s.vehicles)
+        if (!v.leader) std::cout << v.id << "\n";
+      return 0;
+    } catch (const std::exception& e) {
+      std::cerr << "shoal-supervisor: invalid scenario: " << e.what() << "\n";
+      return 2;
+    }
   }
   if (opt.scenario_path.empty() || opt.out_dir.empty()) {
     std::cerr << "shoal-supervisor: a scenario file and --out DIR are required (see --help)\n";

@@ -42,11 +42,19 @@ const char* StateName(shoal_DroneState s) {
 
 Vector3d V3(const double a[3]) { return {a[0], a[1], a[2]}; }
 
+/// The scenario with the command line's overrides applied (before anything,
+/// the metrics included, reads it).
+Scenario LoadForRun(const SupervisorOptions& o) {
+  Scenario s = LoadScenario(o.scenario_path);
+  if (o.clock) s.clock = *o.clock;
+  return s;
+}
+
 }  // namespace
 
 SupervisorNode::SupervisorNode(const SupervisorOptions& o)
     : opt_(o),
-      scenario_(LoadScenario(o.scenario_path)),
+      scenario_(LoadForRun(o)),
       run_id_(NewRunId()),
       metrics_(scenario_),
       participant_(o.domain),
@@ -65,7 +73,6 @@ SupervisorNode::SupervisorNode(const SupervisorOptions& o)
       tel_cond_(tel_),
       dstatus_cond_(dstatus_),
       pstatus_cond_(pstatus_) {
-  if (opt_.clock) scenario_.clock = *opt_.clock;
   for (size_t k = 0; k < scenario_.vehicles.size(); ++k) {
     index_of_[scenario_.vehicles[k].id] = static_cast<int>(k);
     if (scenario_.vehicles[k].leader) leader_index_ = static_cast<int>(k);

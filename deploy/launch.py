@@ -1,0 +1,318 @@
+#!/usr/bin/env python3
+"""shoal-launch: one run of a scenario as separate processes on this machine.
+
+Starts one shoal-plant, one shoal-drone per vehicle of the scenario and one
+shoal-supervisor, all on one DDS domain of their own, with the single-machine
+Cyclone DDS configuration (deploy/cyclonedds-loopback.xml) unless
+CYCLONEDDS_URI or --dds-config says otherwise. Each process logs into
+<run folder>/logs/. Ctrl-C (SIGINT) or SIGTERM is passed on to every process,
+so the supervisor still writes the run folder with what it recorded; a second
+Ctrl-C kills them. No process outlives the launcher: each child gets
+PR_SET_PDEATHSIG, and stragglers are terminated, then killed, at the end.
+
+Exit status: the supervisor's (0 run ok, 2 bad scenario or flags, 3 run
+failed, 130 interrupted), 1 when the launcher itself fails or some other
+process crashed while the run was reported ok.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import datetime
+import os
+import random
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+DEFAULT_DDS_CONFIG = ROOT / "deploy" / "cyclonedds-loopback.xml"
+PLOT_SCRIPT = ROOT / "deploy" / "scripts" / "plot_run.py"
+# Domains the launcher picks from when none is given; the system tests use
+# 100-199, so the two never meet on one machine.
+AUTO_DOMAINS = range(1, 100)
+EXIT_GRACE_S = 15.0  # after the supervisor ends, the others get this long to leave
+TERM_GRACE_S = 5.0   # after SIGTERM, before SIGKILL
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:
+    """preexec_fn: the child gets SIGTERM when the launcher dies."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+
+
+class LaunchError(Exception):
+    """A problem found before any process was started (bad flag, missing binary)."""
+
+
+@dataclass
+class Child:
+    name: str
+    argv: list[str]
+    log_path: Path
+    proc: subprocess.Popen | None = None
+    tee_threads: list[threading.Thread] = field(default_factory=list)
+    reported: bool = False
+
+    def describe_exit(self) -> str:
+        rc = self.proc.returncode if self.proc else None
+        if rc is None:
+            return "running"
+        if rc < 0:
+            try:
+                return f"killed by {signal.Signals(-rc).name}"
+            except ValueError:
+                return f"killed by signal {-rc}"
+        return f"exit status {rc}"
+
+
+def _tee(src, sinks) -> None:
+    """Copies a child's output byte-wise (progress lines use '\\r') to sinks."""
+    fd = src.fileno()
+    while True:
+        try:
+            chunk = os.read(fd, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        for sink in sinks:
+            try:
+                sink.write(chunk)
+                sink.flush()
+            except (OSError, ValueError):
+                pass
+    src.close()
+
+
+def find_binary(bin_dir: Path, name: str) -> Path:
+    path = bin_dir / name
+    if not (path.is_file() and os.access(path, os.X_OK)):
+        raise LaunchError(f"{name} not found in {bin_dir} (build first: deploy/build.sh, "
+                          f"or pass --bin-dir)")
+    return path
+
+
+def vehicle_ids(supervisor: Path, scenario: Path) -> list[int]:
+    """The scenario's vehicle ids, as the supervisor's validated loader reads them."""
+    r = subprocess.run([str(supervisor), str(scenario), "--print-vehicles"],
+                       capture_output=True, text=True, check=False)
+    if r.returncode != 0:
+        raise LaunchError(r.stderr.strip() or f"cannot read {scenario}")
+    ids = [int(line) for line in r.stdout.split()]
+    if not ids:
+        raise LaunchError(f"{scenario}: no vehicles")
+    return ids
+
+
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    p = argparse.ArgumentParser(
+        prog="shoal-launch",
+        description="Run a scenario as separate processes: one shoal-plant, one shoal-drone "
+                    "per vehicle, one shoal-supervisor, on an isolated DDS domain.")
+    p.add_argument("scenario", type=Path, help="scenario YAML file")
+    p.add_argument("--out", type=Path,
+                   help="run folder (default: runs/<scenario>-<date>-<time> in the current "
+                        "directory)")
+    p.add_argument("--domain", type=int,
+                   help=f"DDS domain id 0-232 (default: a random one in "
+                        f"{AUTO_DOMAINS.start}-{AUTO_DOMAINS.stop - 1})")
+    p.add_argument("--clock", choices=["lockstep", "realtime"],
+                   help="override the scenario's clock")
+    p.add_argument("--rate", type=float, default=1.0,
+                   help="realtime: simulated seconds per wall-clock second (default 1)")
+    p.add_argument("--bin-dir", type=Path, default=ROOT / "build" / "bin",
+                   help="where shoal-plant, shoal-drone and shoal-supervisor are "
+                        "(default: build/bin)")
+    p.add_argument("--dds-config", type=Path,
+                   help="Cyclone DDS XML configuration (default: $CYCLONEDDS_URI if set, "
+                        "else deploy/cyclonedds-loopback.xml)")
+    p.add_argument("--log-level", default="info",
+                   choices=["trace", "debug", "info", "warn", "error", "critical", "off"])
+    p.add_argument("--ready-timeout-s", type=float, default=30.0,
+                   help="supervisor: wait this long for the plant and every drone")
+    p.add_argument("--step-timeout-s", type=float, default=2.0,
+                   help="plant, lockstep: wall-clock wait for each drone's command")
+    p.add_argument("--no-plot", action="store_true", help="do not draw the figures")
+    p.add_argument("--quiet", action="store_true",
+                   help="do not echo the supervisor's output (it is still logged)")
+    a = p.parse_args(argv)
+    if a.domain is not None and not 0 <= a.domain <= 232:
+        p.error(f"--domain {a.domain}: must be within 0-232")
+    if not 0.01 <= a.rate <= 1000.0:
+        p.error(f"--rate {a.rate}: must be within 0.01-1000")
+    if not a.scenario.is_file():
+        p.error(f"scenario {a.scenario}: no such file")
+    if a.dds_config is not None and not a.dds_config.is_file():
+        p.error(f"--dds-config {a.dds_config}: no such file")
+    return a
+
+
+class Launcher:
+    def __init__(self, args: argparse.Namespace):
+        self.args = args
+        self.children: list[Child] = []
+        self.supervisor: Child | None = None
+        self.interrupts = 0
+
+    def on_signal(self, signum, _frame) -> None:
+        self.interrupts += 1
+        sig = signal.SIGINT if self.interrupts == 1 else signal.SIGKILL
+        if self.interrupts == 1:
+            print(f"\nshoal-launch: {signal.Signals(signum).name}, stopping every process "
+                  f"(again to kill)", file=sys.stderr, flush=True)
+        for c in self.children:
+            if c.proc and c.proc.poll() is None:
+                try:
+                    c.proc.send_signal(sig)
+                except ProcessLookupError:
+                    pass
+
+    def start(self, child: Child, env: dict[str, str], echo: bool) -> None:
+        log = open(child.log_path, "wb")
+        if echo:
+            child.proc = subprocess.Popen(child.argv, env=env, stdin=subprocess.DEVNULL,
+                                          stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                          preexec_fn=_die_with_parent, process_group=0)
+            for src, term in ((child.proc.stdout, sys.stdout.buffer),
+                              (child.proc.stderr, sys.stderr.buffer)):
+                t = threading.Thread(target=_tee, args=(src, [log, term]), daemon=True)
+                t.start()
+                child.tee_threads.append(t)
+        else:
+            child.proc = subprocess.Popen(child.argv, env=env, stdin=subprocess.DEVNULL,
+                                          stdout=log, stderr=subprocess.STDOUT,
+                                          preexec_fn=_die_with_parent, process_group=0)
+            log.close()
+        self.children.append(child)
+
+    def report_exit(self, c: Child) -> None:
+        if c.reported:
+            return
+        c.reported = True
+        rc = c.proc.returncode
+        if c is self.supervisor or rc == 0:
+            return
+        if rc == 130 and self.interrupts:
+            return
+        tail = ""
+        try:
+            lines = c.log_path.read_text(errors="replace").splitlines()
+            tail = "\n".join("    " + line for line in lines[-5:])
+        except OSError:
+            pass
+        print(f"shoal-launch: {c.name} ended early ({c.describe_exit()}); log {c.log_path}"
+              + (f"\n{tail}" if tail else ""), file=sys.stderr, flush=True)
+
+    def run(self) -> int:
+        a = self.args
+        bin_dir = a.bin_dir.resolve()
+        plant = find_binary(bin_dir, "shoal-plant")
+        drone = find_binary(bin_dir, "shoal-drone")
+        supervisor = find_binary(bin_dir, "shoal-supervisor")
+        scenario = a.scenario.resolve()
+        ids = vehicle_ids(supervisor, scenario)
+        domain = a.domain if a.domain is not None else random.choice(AUTO_DOMAINS)
+        out = a.out
+        if out is None:
+            stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+            out = Path("runs") / f"{scenario.stem}-{stamp}"
+        out = out.resolve()
+        logs = out / "logs"
+        logs.mkdir(parents=True, exist_ok=True)
+
+        env = dict(os.environ)
+        if a.dds_config is not None:
+            env["CYCLONEDDS_URI"] = f"file://{a.dds_config.resolve()}"
+        elif not env.get("CYCLONEDDS_URI"):
+            env["CYCLONEDDS_URI"] = f"file://{DEFAULT_DDS_CONFIG}"
+        print(f"shoal-launch: {scenario.name}: plant, {len(ids)} drones, supervisor on DDS "
+              f"domain {domain}; logs in {logs}", file=sys.stderr, flush=True)
+
+        common = ["--domain", str(domain), "--log-level", a.log_level]
+        self.start(Child("plant", [str(plant), *common, "--step-timeout-s",
+                                   str(a.step_timeout_s)], logs / "plant.log"), env, False)
+        for i in ids:
+            self.start(Child(f"drone {i}", [str(drone), "--id", str(i), *common],
+                             logs / f"drone-{i}.log"), env, False)
+        sup_argv = [str(supervisor), str(scenario), "--out", str(out), *common,
+                    "--ready-timeout-s", str(a.ready_timeout_s)]
+        if a.clock:
+            sup_argv += ["--clock", a.clock, "--rate", str(a.rate)]
+        if not a.no_plot:
+            sup_argv += ["--plot", str(PLOT_SCRIPT)]
+        if a.quiet or not sys.stderr.isatty():
+            sup_argv.append("--no-progress")
+        self.supervisor = Child("supervisor", sup_argv, logs / "supervisor.log")
+        self.start(self.supervisor, env, not a.quiet)
+
+        # Until the supervisor ends, report any other process that ends.
+        while self.supervisor.proc.poll() is None:
+            for c in self.children:
+                if c.proc.poll() is not None:
+                    self.report_exit(c)
+            time.sleep(0.1)
+        for t in self.supervisor.tee_threads:
+            t.join(timeout=5.0)
+
+        # The supervisor sent STOP: the others leave by themselves, or are made to.
+        deadline = time.monotonic() + EXIT_GRACE_S
+        stragglers = [c for c in self.children if c.proc.poll() is None]
+        while stragglers and time.monotonic() < deadline:
+            time.sleep(0.05)
+            stragglers = [c for c in stragglers if c.proc.poll() is None]
+        for c in stragglers:
+            print(f"shoal-launch: {c.name} still running {EXIT_GRACE_S:.0f} s after the "
+                  f"supervisor ended, terminating it", file=sys.stderr, flush=True)
+            c.proc.terminate()
+        for c in stragglers:
+            try:
+                c.proc.wait(timeout=TERM_GRACE_S)
+            except subprocess.TimeoutExpired:
+                c.proc.kill()
+                c.proc.wait()
+        crashed = False
+        for c in self.children:
+            self.report_exit(c)
+            if c is not self.supervisor and c not in stragglers and c.proc.returncode not in (0, 130):
+                crashed = True
+
+        code = self.supervisor.proc.returncode
+        summary = out / "summary.json"
+        figures = sorted(out.glob("*.png"))
+        print(f"shoal-launch: supervisor {self.supervisor.describe_exit()}; run folder {out}",
+              file=sys.stderr)
+        if summary.is_file():
+            print(f"shoal-launch: summary {summary}", file=sys.stderr)
+        if figures:
+            print(f"shoal-launch: figures {', '.join(f.name for f in figures)} in {out}",
+                  file=sys.stderr)
+        sys.stderr.flush()
+        if code < 0:
+            return 1
+        if code == 0 and crashed:
+            return 1
+        return code
+
+
+def main(argv: list[str]) -> int:
+    args = parse_args(argv)
+    launcher = Launcher(args)
+    signal.signal(signal.SIGINT, launcher.on_signal)
+    signal.signal(signal.SIGTERM, launcher.on_signal)
+    try:
+        return launcher.run()
+    except LaunchError as e:
+        print(f"shoal-launch: {e}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
