@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """shoal-launch: one run of a scenario as separate processes on this machine.
 
 Starts one shoal-plant, one shoal-drone per vehicle of the scenario and one

@@ -34,6 +34,10 @@ int main(int argc, char** argv) {
                  "lockstep: consecutive misses after which a drone is lost (no longer awaited)")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
+  app.add_option("--stop-timeout-s", opt.stop_timeout_s,
+                 "after the run, wait this long for the supervisor's STOP before leaving")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
   app.add_option("--match-timeout-s", opt.match_timeout_s,
                  "wait this long for every drone and the supervisor after CONFIGURE")
       ->check(CLI::Range(0.1, 3600.0))

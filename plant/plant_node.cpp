@@ -32,7 +32,7 @@ double Percentile(std::vector<double> v, double q) {
 
 PlantNode::PlantNode(const PlantOptions& o)
     : opt_(o),
-      participant_(o.domain),
+      participant_(o.domain, nullptr, "shoal-plant"),
       t_meas_(participant_),
       t_cmd_(participant_),
       t_acoustic_(participant_),
@@ -113,6 +113,15 @@ bool PlantNode::Configure(const shoal_RunControl& rc) {
     const bool cmds = cmd_.MatchedWriters() >= static_cast<int>(drones_.size());
     const bool sup = truth_.MatchedReaders() >= 1;
     if (missing.empty() && cmds && sup) break;
+    // The supervisor may give up first (it names who is missing): honour its STOP.
+    dds::Sample<shoal_RunControl> ctl;
+    while (rc_.TakeOne(ctl) > 0) {
+      if (ctl->run_id == run_id_ && ctl->command == shoal_RUN_STOP) stop_requested_ = true;
+    }
+    if (stop_requested_) {
+      spdlog::info("run {:#x}: stopped by the supervisor while matching", run_id_);
+      return false;
+    }
     if (stop_ || std::chrono::steady_clock::now() > deadline) {
       std::string who;
       for (int id : missing) who += " drone " + std::to_string(id);
@@ -266,7 +275,10 @@ bool PlantNode::WaitForStart() {
     while (rc_.TakeOne(rc) > 0) {
       if (rc->run_id == 0) continue;
       if (rc->command == shoal_RUN_CONFIGURE && rc->run_id != run_id_) {
-        Configure(*rc);
+        if (!Configure(*rc)) {
+          world_.reset();  // never start a run that did not configure
+          if (stop_requested_) return false;
+        }
       } else if (rc->command == shoal_RUN_START && rc->run_id == run_id_ && world_) {
         return true;
       } else if (rc->command == shoal_RUN_STOP && rc->run_id == run_id_) {
@@ -306,6 +318,14 @@ int PlantNode::Run() {
     Step(realtime, window_end);
     if (WallNs() - last_status > 1'000'000'000) {
       last_status = WallNs();
+      if (truth_.MatchedReaders() < 1) {
+        // Nobody records the run any more: stop instead of flying blind.
+        spdlog::error("run {:#x}: the supervisor is gone (no GroundTruth reader), stopping at "
+                      "step {}",
+                      run_id_, world_->step());
+        supervisor_gone_ = true;
+        break;
+      }
       PublishStatus(shoal_PLANT_RUNNING, "running");
     }
     while (rc_.TakeOne(rc) > 0) {
@@ -319,7 +339,11 @@ int PlantNode::Run() {
                run_id_, completed ? "done" : "stopped", world_->step(), world_->time(), wall,
                misses_);
   PublishStatus(completed ? shoal_PLANT_DONE : shoal_PLANT_ERROR,
-                completed ? "completed" : (stop_ ? "interrupted" : "stopped by the supervisor"));
+                completed        ? "completed"
+                : stop_          ? "interrupted"
+                : supervisor_gone_ ? "the supervisor is gone"
+                                 : "stopped by the supervisor");
+  if (supervisor_gone_) return 1;
   // Stay until the supervisor says STOP, so reliable samples still in flight
   // are delivered before our writers go away.
   const auto deadline = std::chrono::steady_clock::now() + Seconds(opt_.stop_timeout_s);

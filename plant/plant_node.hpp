@@ -78,6 +78,7 @@ class PlantNode {
 
   std::atomic<bool> stop_{false};
   bool stop_requested_ = false;  // RunControl STOP for this run
+  bool supervisor_gone_ = false; // its GroundTruth reader went away mid-run
   std::uint64_t run_id_ = 0;
   ClockMode clock_ = ClockMode::kLockstep;
   double rate_factor_ = 1.0;

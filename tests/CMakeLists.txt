@@ -1,4 +1,11 @@
 find_package(Catch2 2 REQUIRED)
+
+# The python tests run on Debian's interpreter, the one with python3-matplotlib
+# and python3-numpy (another python3 first on PATH may lack them).
+set(SHOAL_PYTHON /usr/bin/python3 CACHE FILEPATH "python3 with matplotlib and numpy")
+if(NOT EXISTS ${SHOAL_PYTHON})
+  message(FATAL_ERROR "SHOAL_PYTHON=${SHOAL_PYTHON} not found (deploy/setup.sh installs python3)")
+endif()
 include(Catch)
 
 # One Catch2 executable per library, mirroring common/<lib>.
@@ -16,3 +23,8 @@ add_subdirectory(scenario)
 add_subdirectory(sim)
 add_subdirectory(dds)
 add_subdirectory(system)
+
+# The figures script (python3-matplotlib), on synthetic run folders.
+add_test(NAME scripts:plot_run
+         COMMAND ${SHOAL_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/scripts -v)
+set_tests_properties(scripts:plot_run PROPERTIES LABELS scripts TIMEOUT 120)

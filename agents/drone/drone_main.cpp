@@ -32,6 +32,10 @@ int main(int argc, char** argv) {
                  "wait this long for the plant and the supervisor after CONFIGURE")
       ->check(CLI::Range(0.1, 3600.0))
       ->capture_default_str();
+  app.add_option("--idle-timeout-s", opt.idle_timeout_s,
+                 "while running, give up (FAILSAFE, exit 1) after this long without a measurement")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
   app.add_flag("--list-topics", list_topics, "print the topic table and exit");
   CLI11_PARSE(app, argc, argv);
   if (list_topics) {

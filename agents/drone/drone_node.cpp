@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstring>
 
+#include "app/process.hpp"
 #include "dds/adapters.hpp"
 #include "scenario/onboard_config.hpp"
 #include "scenario/scenario.hpp"
@@ -23,7 +24,7 @@ void Copy3(double dst[3], const Vector3d& v) {
 
 DroneNode::DroneNode(const DroneOptions& o)
     : opt_(o),
-      participant_(o.domain),
+      participant_(o.domain, nullptr, "shoal-drone/" + std::to_string(o.id)),
       t_meas_(participant_),
       t_cmd_(participant_),
       t_acoustic_(participant_),
@@ -67,9 +68,17 @@ void DroneNode::OnRunControl(const shoal_RunControl& rc) {
   switch (rc.command) {
     case shoal_RUN_CONFIGURE: {
       if (rc.run_id == run_id_ && ctrl_) return;  // transient-local repeat
+      if (state_ == shoal_DRONE_RUNNING) {
+        if (rc.run_id != ignored_run_id_) {
+          ignored_run_id_ = rc.run_id;
+          spdlog::warn("run {:#x}: CONFIGURE ignored, still running run {:#x}", rc.run_id, run_id_);
+        }
+        return;
+      }
       run_id_ = rc.run_id;
       ctrl_.reset();
       acoustic_sent_ = 0;
+      measurements_ = foreign_measurements_ = 0;
       try {
         const Scenario s = LoadScenario(rc.scenario_path);
         ctrl_.emplace(MakeOnboardConfig(s, opt_.id));
@@ -102,7 +111,9 @@ void DroneNode::OnRunControl(const shoal_RunControl& rc) {
       break;
     case shoal_RUN_STOP:
       if (rc.run_id == run_id_) {
-        spdlog::info("run {:#x}: stop after step {}", run_id_, last_step_);
+        spdlog::info("run {:#x}: stop after step {}: {} measurements used, {} for other drones "
+                     "ignored",
+                     run_id_, last_step_, measurements_, foreign_measurements_);
         PublishStatus(shoal_DRONE_DONE, "stopped by the supervisor");
         done_ = true;
       }
@@ -112,6 +123,15 @@ void DroneNode::OnRunControl(const shoal_RunControl& rc) {
 
 void DroneNode::OnMeasurement(const shoal_Measurement& wire) {
   if (wire.run_id != run_id_ || !ctrl_) return;  // another run, or not configured
+  if (wire.drone_id != opt_.id) {
+    // The partition should make this impossible; never act on it.
+    if (foreign_measurements_++ == 0) {
+      spdlog::error("step {}: measurement for drone {} reached drone {}; ignored", wire.step,
+                    wire.drone_id, opt_.id);
+    }
+    return;
+  }
+  ++measurements_;
   const dds::ConvertStatus cs = dds::FromIdl(wire, control_period_s_, m_);
   if (cs != dds::ConvertStatus::kOk && invalid_inputs_++ % 1000 == 0) {
     spdlog::warn("measurement of step {} not fully converted (code {})", wire.step,
@@ -166,6 +186,8 @@ void DroneNode::OnMeasurement(const shoal_Measurement& wire) {
   t.detour_active = out_.detour_active;
   t.mode = out_.mode;
   t.oldest_observation_age_s = out_.oldest_observation_age_s;
+  t.measurements = measurements_;
+  t.foreign_measurements = foreign_measurements_;
   tel_.Write(t);
 }
 
@@ -182,7 +204,21 @@ int DroneNode::Run() {
       return 1;
     }
     while (rc_.TakeOne(rc) > 0) OnRunControl(*rc);
-    while (!done_ && meas_.TakeOne(m) > 0) OnMeasurement(*m);
+    while (!done_ && meas_.TakeOne(m) > 0) {
+      OnMeasurement(*m);
+      last_measurement_ns_ = WallNs();
+    }
+    if (state_ == shoal_DRONE_RUNNING && !done_) {
+      if (last_measurement_ns_ == 0) last_measurement_ns_ = WallNs();
+      const double idle_s = static_cast<double>(WallNs() - last_measurement_ns_) * 1e-9;
+      if (idle_s > opt_.idle_timeout_s) {
+        spdlog::error("run {:#x}: no measurement for {:.1f} s after step {}: plant or run gone, "
+                      "zero thrust",
+                      run_id_, idle_s, last_step_);
+        PublishStatus(shoal_DRONE_FAILSAFE, "no measurement, plant gone?");
+        return 1;
+      }
+    }
   }
   if (stop_ && !done_) {
     spdlog::info("signal: stopping");

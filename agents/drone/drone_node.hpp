@@ -19,6 +19,9 @@ struct DroneOptions {
   dds_domainid_t domain = 0;
   dds_duration_t liveliness_lease = shoal::dds::kDefaultLivelinessLease;
   double match_timeout_s = 20.0;  ///< wait for the plant and the supervisor to match
+  /// While running, no Measurement for this long (wall clock) means the plant
+  /// or the run is gone: zero thrust, FAILSAFE, exit 1.
+  double idle_timeout_s = 60.0;
 };
 
 class DroneNode {
@@ -29,7 +32,8 @@ class DroneNode {
   DroneNode& operator=(const DroneNode&) = delete;
 
   /// Runs until RunControl STOP for its run (exit 0), Wake() (exit 130), or a
-  /// fatal error (exit 1).
+  /// fatal error or no measurement for idle_timeout_s while running (exit 1).
+  /// A CONFIGURE for another run while running is ignored: one run at a time.
   int Run();
   /// Thread-safe: makes Run return.
   void Wake();
@@ -69,6 +73,10 @@ class DroneNode {
   std::uint64_t last_step_ = 0;
   std::uint32_t acoustic_sent_ = 0;
   std::uint64_t invalid_inputs_ = 0;
+  std::uint64_t measurements_ = 0;          // used in this run
+  std::uint64_t ignored_run_id_ = 0;        // last CONFIGURE ignored while running
+  std::int64_t last_measurement_ns_ = 0;    // wall clock of the last measurement
+  std::uint64_t foreign_measurements_ = 0;  // for another drone id, ignored
   Measurement m_;
   OnboardOutput out_;
 };

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -57,7 +58,7 @@ SupervisorNode::SupervisorNode(const SupervisorOptions& o)
       scenario_(LoadForRun(o)),
       run_id_(NewRunId()),
       metrics_(scenario_),
-      participant_(o.domain),
+      participant_(o.domain, nullptr, "shoal-supervisor"),
       t_truth_(participant_),
       t_tel_(participant_),
       t_dstatus_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
@@ -78,6 +79,7 @@ SupervisorNode::SupervisorNode(const SupervisorOptions& o)
     if (scenario_.vehicles[k].leader) leader_index_ = static_cast<int>(k);
   }
   samples_.resize(scenario_.vehicles.size());
+  inputs_.resize(scenario_.vehicles.size());
   waitset_.Attach(truth_cond_, kTruth);
   waitset_.Attach(tel_cond_, kTel);
   waitset_.Attach(dstatus_cond_, kDroneStatus);
@@ -126,7 +128,10 @@ void SupervisorNode::TakeStatus() {
         if (unknown_ids_++ == 0) Event(fmt::format("status from unknown drone id {} ignored", s.drone_id));
         continue;
       }
-      if (s.run_id != run_id_ && s.state != shoal_DRONE_STARTING) continue;
+      if (s.run_id != run_id_ && s.state != shoal_DRONE_STARTING) {
+        busy_.insert(s.drone_id);  // alive, but in another run
+        continue;
+      }
       const auto prev = drone_state_.count(s.drone_id) ? drone_state_[s.drone_id] : shoal_DRONE_STARTING;
       drone_state_[s.drone_id] = s.state;
       if (s.state != prev) {
@@ -150,7 +155,10 @@ void SupervisorNode::TakeStatus() {
         continue;
       }
       const shoal_PlantStatus& s = ps[i];
-      if (s.run_id != run_id_) continue;
+      if (s.run_id != run_id_) {
+        plant_busy_ = s.run_id != 0;
+        continue;
+      }
       const bool changed = !plant_ || plant_->state != s.state || std::strcmp(plant_->detail, s.detail) != 0;
       plant_ = s;
       if (changed) Event(fmt::format("plant: state {} ({}), step {}, misses {}", static_cast<int>(s.state), s.detail, s.step, s.misses));
@@ -182,27 +190,41 @@ bool SupervisorNode::WaitReady() {
   while (!stop_) {
     TakeStatus();
     if (plant_error_) {
-      Event("plant failed to configure: " + plant_detail_);
+      not_ready_ = "plant failed to configure: " + plant_detail_;
+      Event(not_ready_);
       return false;
     }
     for (const auto& [id, st] : drone_state_) {
       if (st == shoal_DRONE_FAILSAFE) {
-        Event(fmt::format("drone {} failed to configure", id));
+        not_ready_ = fmt::format("drone {} failed to configure", id);
+        Event(not_ready_);
         return false;
       }
     }
-    std::vector<std::string> missing;
-    if (!plant_ || plant_->state != shoal_PLANT_READY) missing.push_back("plant");
+    std::vector<std::string> absent, configuring;
+    if (!plant_ && !plant_busy_) {
+      absent.push_back("plant");
+    } else if (plant_->state != shoal_PLANT_READY) {
+      configuring.push_back("plant");
+    }
     for (const VehicleSpec& v : scenario_.vehicles) {
       auto it = drone_state_.find(v.id);
-      if (it == drone_state_.end() || it->second != shoal_DRONE_READY) {
-        missing.push_back(fmt::format("drone {}", v.id));
+      if (it == drone_state_.end() && !busy_.count(v.id)) {
+        absent.push_back(fmt::format("drone {}", v.id));
+      } else if (it->second != shoal_DRONE_READY) {
+        configuring.push_back(fmt::format("drone {}", v.id));
       }
     }
-    if (missing.empty()) return true;
+    if (absent.empty() && configuring.empty()) return true;
     if (std::chrono::steady_clock::now() > deadline) {
-      Event(fmt::format("not ready after {} s: {} (never appeared or still configuring)",
-                        opt_.ready_timeout_s, fmt::join(missing, ", ")));
+      std::vector<std::string> parts;
+      if (!absent.empty()) parts.push_back(fmt::format("{} never appeared", fmt::join(absent, ", ")));
+      if (!configuring.empty()) {
+        parts.push_back(fmt::format("{} not ready for this run (configuring, or busy with another)",
+                                    fmt::join(configuring, ", ")));
+      }
+      not_ready_ = fmt::format("not ready after {} s: {}", opt_.ready_timeout_s, fmt::join(parts, "; "));
+      Event(not_ready_);
       return false;
     }
     waitset_.Wait(std::chrono::milliseconds(100), fired);
@@ -245,6 +267,9 @@ void SupervisorNode::TakeTelemetry() {
       if (unknown_ids_++ == 0) Event(fmt::format("telemetry from unknown drone id {} ignored", t->drone_id));
       continue;
     }
+    InputCounts& counts = inputs_[static_cast<size_t>(it->second)];
+    counts.measurements = std::max(counts.measurements, t->measurements);
+    counts.foreign = std::max(counts.foreign, t->foreign_measurements);
     if (t->step < next_emit_) continue;
     StepRecord& r = At(t->step);
     TelemetryRow row;
@@ -280,6 +305,7 @@ void SupervisorNode::Emit(std::uint64_t step, StepRecord& r) {
     d.valid = r.rows[i].has_value();
     if (!d.valid) {
       ++telemetry_gaps_;
+      csv_->Write(TruthOnlyRow(step, t, d.id, r.truth[i], r.tau_applied[i]));
       continue;
     }
     TelemetryRow& row = *r.rows[i];
@@ -358,6 +384,11 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   s["domain"] = opt_.domain;
   s["telemetry_gaps"] = telemetry_gaps_;
   s["truth_gaps"] = truth_gaps_;
+  for (auto& d : s["drones"]) {
+    const InputCounts& counts = inputs_[static_cast<size_t>(index_of_.at(d["id"].get<int>()))];
+    d["measurements"] = counts.measurements;
+    d["foreign_measurements"] = counts.foreign;
+  }
   if (plant_) {
     s["misses"] = plant_->misses;
     s["lost_drones"] = plant_->lost_drones;
@@ -406,7 +437,7 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
 
 int SupervisorNode::Run() {
   wall_start_ns_ = WallNs();
-  if (!WaitReady()) return Finish(stop_ ? 130 : 3, stop_ ? "interrupted" : "not every process became ready");
+  if (!WaitReady()) return Finish(stop_ ? 130 : 3, stop_ ? "interrupted" : not_ready_);
   shoal_RunControl rc{};
   rc.run_id = run_id_;
   rc.command = shoal_RUN_START;

@@ -91,6 +91,13 @@ class SupervisorNode {
 
   std::atomic<bool> stop_{false};
   std::map<int, int> index_of_;  // drone id -> scenario index
+  std::string not_ready_;        // why WaitReady gave up
+  std::set<int> busy_;           // drones seen running another run
+  bool plant_busy_ = false;      // the plant was seen in another run
+  struct InputCounts {
+    std::uint64_t measurements = 0, foreign = 0;  // as the drone last reported them
+  };
+  std::vector<InputCounts> inputs_;  // by scenario index
   std::map<int, shoal_DroneState> drone_state_;
   std::optional<shoal_PlantStatus> plant_;
   bool plant_done_ = false, plant_error_ = false;

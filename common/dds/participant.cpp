@@ -65,9 +65,12 @@ Qos PartitionQos(const std::vector<std::string>& partitions) {
 
 }  // namespace
 
-Participant::Participant(dds_domainid_t domain_id, const char* config_xml)
+Participant::Participant(dds_domainid_t domain_id, const char* config_xml,
+                         std::string_view identity)
     : domain_id_(domain_id), domain_(AcquireDomain(domain_id, config_xml)) {
-  const dds_entity_t handle = dds_create_participant(domain_id, nullptr, nullptr);
+  Qos qos;
+  if (!identity.empty()) dds_qset_userdata(qos.get(), identity.data(), identity.size());
+  const dds_entity_t handle = dds_create_participant(domain_id, qos.get(), nullptr);
   if (handle < 0) {
     throw Error(handle, "dds_create_participant(domain " + std::to_string(domain_id) + ")",
                 "invalid domain id (0..232) or configuration; Cyclone logs the reason on stderr");

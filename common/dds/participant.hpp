@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dds/entity.hpp"
@@ -26,12 +27,17 @@ struct Domain;
 /// different configuration throws. Without a configuration, Cyclone creates
 /// the domain implicitly from CYCLONEDDS_URI (or its defaults).
 ///
+/// `identity` (e.g. "shoal-drone/2") goes into the participant's USER_DATA
+/// QoS, so tools and tests can tell from discovery alone which process owns
+/// which endpoints (Cyclone 0.10 has no entity names).
+///
 /// Throws Error when the domain id is invalid (Cyclone accepts 0..232), the
 /// configuration does not parse (Cyclone logs the reason on stderr), or the
 /// domain already exists in this process with another configuration.
 class Participant : public Entity {
  public:
-  explicit Participant(dds_domainid_t domain_id, const char* config_xml = nullptr);
+  explicit Participant(dds_domainid_t domain_id, const char* config_xml = nullptr,
+                       std::string_view identity = {});
   Participant(Participant&&) noexcept = default;
   Participant& operator=(Participant&& other) noexcept;
   ~Participant();

@@ -131,10 +131,16 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
   j["wall_time_s"] = wall_time_s;
   j["steps"] = steps_;
   j["real_time_factor"] = wall_time_s > 0 ? t_last_ / wall_time_s : 0.0;
-  j["min_pair_distance_m"] = min_pair_;
-  j["min_pair"] = {min_i_, min_j_};
-  j["min_pair_time_s"] = min_pair_t_;
-  if (s_.obstacles.empty()) {
+  if (steps_ == 0 || min_pair_ > 1e299) {  // nothing recorded, or one vehicle
+    j["min_pair_distance_m"] = nullptr;
+    j["min_pair"] = nullptr;
+    j["min_pair_time_s"] = nullptr;
+  } else {
+    j["min_pair_distance_m"] = min_pair_;
+    j["min_pair"] = {min_i_, min_j_};
+    j["min_pair_time_s"] = min_pair_t_;
+  }
+  if (s_.obstacles.empty() || steps_ == 0) {
     j["min_obstacle_distance_m"] = nullptr;
   } else {
     j["min_obstacle_distance_m"] = min_obstacle_;

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cstring>
 #include <iterator>
+#include <limits>
 #include <stdexcept>
 
 namespace shoal {
@@ -30,6 +31,25 @@ TelemetryWriter::~TelemetryWriter() {
 
 void TelemetryWriter::Flush() {
   if (f_) std::fflush(f_);
+}
+
+TelemetryRow TruthOnlyRow(std::uint64_t step, double t_s, int id, const VehicleState& truth,
+                          const Vector3d& tau_applied) {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  TelemetryRow r;
+  r.step = step;
+  r.t_s = t_s;
+  r.id = id;
+  r.truth = truth;
+  r.tau_applied = tau_applied;
+  ControlTerms& t = r.out.terms;
+  r.out.tau = t.tau = t.u_c = t.u_nn = t.u_r = t.u_ca = Vector3d::Constant(nan);
+  t.e = Vector6d::Constant(nan);
+  t.c = t.w_norm = t.s = nan;
+  r.out.formation_scale = nan;
+  r.out.oldest_observation_age_s = nan;
+  r.out.mode = kModeNoTelemetry;
+  return r;
 }
 
 void TelemetryWriter::Write(const TelemetryRow& r) {

@@ -11,6 +11,11 @@
 
 namespace shoal {
 
+/// `mode` of a row written from the ground truth alone, because the drone's
+/// telemetry for that step never arrived (a dead or lost drone): its
+/// controller fields are NaN, its pose, velocity and applied thrust are real.
+inline constexpr int kModeNoTelemetry = -1;
+
 struct TelemetryRow {
   std::uint64_t step = 0;
   double t_s = 0;
@@ -19,6 +24,10 @@ struct TelemetryRow {
   Vector3d tau_applied = Vector3d::Zero();
   OnboardOutput out;  ///< command, terms, e_i, c_i, ‖Ŵ_i‖, S_i, scale, mode
 };
+
+/// The row of a step whose drone telemetry is missing (see kModeNoTelemetry).
+TelemetryRow TruthOnlyRow(std::uint64_t step, double t_s, int id, const VehicleState& truth,
+                          const Vector3d& tau_applied);
 
 class TelemetryWriter {
  public:

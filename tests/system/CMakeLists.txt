@@ -1,0 +1,53 @@
+# Multi-process tests: real shoal-plant, shoal-drone and shoal-supervisor
+# processes over real Cyclone DDS (loopback), driven by python3 unittest.
+# Each test gets a DDS domain of its own (100-149) so ctest -j runs them side
+# by side without crosstalk; the launcher picks from 1-99 and the DDS unit
+# tests use 150-199.
+
+# Lists the endpoints of the shoal processes from DDS discovery alone.
+add_executable(discovery_probe discovery_probe.cpp)
+target_link_libraries(discovery_probe PRIVATE shoal_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
+shoal_target_defaults(discovery_probe)
+
+# shoal_system_test(NAME <ctest name> DOMAIN <id> TEST <module.Class.method>
+#                   [TIMEOUT s] [SERIAL])
+function(shoal_system_test)
+  cmake_parse_arguments(ARG "SERIAL" "NAME;DOMAIN;TEST;TIMEOUT" "" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 180)
+  endif()
+  add_test(NAME system:${ARG_NAME}
+           COMMAND ${SHOAL_PYTHON} -m unittest -v ${ARG_TEST}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(system:${ARG_NAME} PROPERTIES
+    LABELS system
+    TIMEOUT ${ARG_TIMEOUT}
+    ENVIRONMENT "SHOAL_BIN_DIR=${CMAKE_BINARY_DIR}/bin;SHOAL_PROBE=$<TARGET_FILE:discovery_probe>;SHOAL_TEST_DOMAIN=${ARG_DOMAIN};SHOAL_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/runs/${ARG_NAME};SHOAL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  if(ARG_SERIAL)
+    # Wall-clock paced: keep the machine quiet around it.
+    set_tests_properties(system:${ARG_NAME} PROPERTIES RUN_SERIAL TRUE)
+  endif()
+endfunction()
+
+shoal_system_test(NAME lockstep_matches_harness DOMAIN 101
+                  TEST test_distributed.Lockstep.test_complete_mission_matches_the_harness)
+shoal_system_test(NAME lockstep_determinism DOMAIN 102
+                  TEST test_distributed.Lockstep.test_two_runs_with_one_seed_are_identical)
+shoal_system_test(NAME realtime_complete_mission DOMAIN 103 TIMEOUT 300 SERIAL
+                  TEST test_distributed.Realtime.test_complete_mission_at_rate_factor)
+shoal_system_test(NAME drone_isolation DOMAIN 104
+                  TEST test_distributed.Isolation.test_a_drone_receives_only_its_own_measurements)
+shoal_system_test(NAME missing_drone DOMAIN 105
+                  TEST test_faults.Faults.test_supervisor_fails_fast_when_a_drone_never_appears)
+shoal_system_test(NAME killed_drone DOMAIN 106
+                  TEST test_faults.Faults.test_a_killed_drone_is_a_miss_not_a_hang)
+shoal_system_test(NAME killed_plant DOMAIN 107
+                  TEST test_faults.Faults.test_a_killed_plant_ends_the_run_with_a_reason)
+shoal_system_test(NAME interrupt DOMAIN 108
+                  TEST test_faults.Faults.test_ctrl_c_keeps_what_was_recorded_and_leaves_no_process)
+shoal_system_test(NAME bad_input DOMAIN 109
+                  TEST test_faults.BadInput)
+shoal_system_test(NAME foreign_run_ignored DOMAIN 110
+                  TEST test_faults.Faults.test_two_runs_on_one_domain_do_not_mix)
+shoal_system_test(NAME killed_supervisor DOMAIN 111
+                  TEST test_faults.Faults.test_a_killed_supervisor_leaves_no_process_behind)

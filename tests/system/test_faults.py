@@ -1,0 +1,216 @@
+"""Dead peers, interrupts, concurrent runs and bad input: each has a defined outcome."""
+
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+import time
+import unittest
+
+from shoal_system import (LAUNCHER, SCENARIOS, ShoalTestCase, alive_pids, interrupt,
+                          scenario_variant, summary)
+
+COMPLETE = SCENARIOS / "paper-complete.yaml"
+FORMATION = SCENARIOS / "paper-formation.yaml"
+
+
+def assert_csv_whole(test: unittest.TestCase, path) -> int:
+    """Every row of telemetry.csv complete (nothing half-written); returns the row count."""
+    text = path.read_text()
+    test.assertTrue(text.endswith("\n"), "telemetry.csv ends in the middle of a row")
+    rows = list(csv.reader(text.splitlines()))
+    width = len(rows[0])
+    for k, row in enumerate(rows):
+        test.assertEqual(len(row), width, f"row {k} has {len(row)} fields")
+    return len(rows) - 1
+
+
+class Faults(ShoalTestCase):
+    def start_all(self, ids=(1, 2, 3), plant_args=(), drone_args=()):
+        self.plant(*plant_args)
+        return {i: self.drone(i, *drone_args) for i in ids}
+
+    def test_supervisor_fails_fast_when_a_drone_never_appears(self) -> None:
+        self.start_all(ids=(1, 2))
+        t0 = time.monotonic()
+        sup = self.supervisor(FORMATION, self.out / "run", "--ready-timeout-s", "3")
+        rc = self.wait(sup, 30)
+        elapsed = time.monotonic() - t0
+        log = self.read_log("supervisor.log")
+        self.assertNotEqual(rc, 0)
+        self.assertLess(elapsed, 15.0, "the supervisor took too long to give up")
+        # It names who is missing (and only who is missing), in the log and
+        # in the run folder, and everyone else goes home.
+        s = summary(self.out / "run")
+        self.assertEqual(s["result"], "failed")
+        self.assertIn("drone 3 never appeared", s["reason"])
+        self.assertNotIn("drone 1", s["reason"])
+        self.assertNotIn("drone 2", s["reason"])
+        self.assertIn(s["reason"], log)
+        self.assertIsNone(s["min_pair_distance_m"])  # nothing flown, nothing made up
+        for p in self.procs:
+            self.wait(p, 30)
+
+    def test_a_killed_drone_is_a_miss_not_a_hang(self) -> None:
+        drones = self.start_all(plant_args=("--step-timeout-s", "0.2", "--lost-after", "3"))
+        sup = self.supervisor(COMPLETE, self.out / "run")
+        self.wait_for_text(self.out / "run" / "events.log", " start\n", 30)
+        time.sleep(0.3)
+        drones[3].kill()
+        t0 = time.monotonic()
+        rc = self.wait(sup, 90)
+        self.assertLess(time.monotonic() - t0, 60.0)
+        self.assertEqual(rc, 3, self.read_log("supervisor.log"))
+        s = summary(self.out / "run")
+        self.assertEqual(s["result"], "failed")
+        self.assertIn("missed command", s["reason"])
+        self.assertEqual(s["lost_drones"], 1)
+        self.assertGreaterEqual(s["misses"], 3)
+        self.assertAlmostEqual(s["sim_time_s"], 299.99, places=6)  # the others flew on
+        self.assertIn("drone 3 lost", self.read_log("plant.log"))
+        # Drone 3 is still in telemetry.csv to the end, from the ground truth
+        # (mode -1, controller fields NaN), with its thrusters off.
+        with open(self.out / "run" / "telemetry.csv") as f:
+            rows = [r for r in csv.DictReader(f) if r["id"] == "3"]
+        self.assertEqual(len(rows), 30000)
+        last = rows[-1]
+        self.assertEqual(last["mode"], "-1")
+        self.assertEqual(last["tau_x"], "nan")
+        for axis in ("x", "y", "n"):
+            self.assertEqual(float(last[f"tau_applied_{axis}"]), 0.0)
+        for p in self.procs:
+            self.wait(p, 30)
+
+    def test_a_killed_plant_ends_the_run_with_a_reason(self) -> None:
+        drones = self.start_all()
+        plant = self.procs[0]
+        sup = self.supervisor(FORMATION, self.out / "run", "--clock", "realtime",
+                              "--stall-timeout-s", "2")
+        self.wait_for_text(self.out / "run" / "events.log", " start\n", 30)
+        time.sleep(1.5)
+        plant.kill()
+        t0 = time.monotonic()
+        rc = self.wait(sup, 30)
+        self.assertLess(time.monotonic() - t0, 15.0)
+        self.assertNotEqual(rc, 0)
+        s = summary(self.out / "run")
+        self.assertEqual(s["result"], "failed")
+        self.assertIn("plant", s["reason"])
+        # What was recorded before is kept.
+        self.assertGreater(assert_csv_whole(self, self.out / "run" / "telemetry.csv"), 3 * 50)
+        self.assertGreater(s["sim_time_s"], 0.5)
+        for i, d in drones.items():
+            self.assertEqual(self.wait(d, 30), 0, f"drone {i} did not stop on STOP")
+
+    def test_a_killed_supervisor_leaves_no_process_behind(self) -> None:
+        drones = self.start_all(plant_args=("--stop-timeout-s", "3"),
+                                drone_args=("--idle-timeout-s", "3"))
+        plant = self.procs[0]
+        sup = self.supervisor(FORMATION, self.out / "run", "--clock", "realtime")
+        self.wait_for_text(self.out / "run" / "events.log", " start\n", 30)
+        time.sleep(1.0)
+        sup.kill()
+        # The plant sees its recorder gone and stops; the drones then see no
+        # measurement and go to failsafe.
+        self.assertEqual(self.wait(plant, 20), 1)
+        self.assertIn("supervisor is gone", self.read_log("plant.log"))
+        for i, d in drones.items():
+            self.assertEqual(self.wait(d, 20), 1, f"drone {i}")
+            self.assertIn("no measurement", self.read_log(f"drone-{i}.log"))
+
+    def test_ctrl_c_keeps_what_was_recorded_and_leaves_no_process(self) -> None:
+        run = self.out / "run"
+        launcher = subprocess.Popen(
+            [sys.executable, str(LAUNCHER), str(FORMATION), "--out", str(run), "--domain",
+             str(self.domain), "--bin-dir", str(self.bin), "--no-plot", "--quiet", "--clock",
+             "realtime"], env=self.env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        self.procs.append(launcher)
+        self.wait_for_text(run / "events.log", " start\n", 30)
+        time.sleep(2.0)
+        interrupt(launcher)
+        rc = self.wait(launcher, 30)
+        output = launcher.stdout.read().decode(errors="replace")
+        self.assertEqual(rc, 130, output)
+        s = summary(run)
+        self.assertEqual(s["result"], "interrupted")
+        self.assertGreater(s["sim_time_s"], 1.0)
+        rows = assert_csv_whole(self, run / "telemetry.csv")
+        self.assertGreaterEqual(rows, 3 * 100)
+        self.assertEqual(alive_pids(f"shoal-.* --domain {self.domain} "), [],
+                         "a process outlived the launcher")
+
+    def test_two_runs_on_one_domain_do_not_mix(self) -> None:
+        short = scenario_variant(FORMATION, self.out / "short.yaml", {"duration_s:": "duration_s: 20"})
+        self.start_all()
+        a = self.supervisor(short, self.out / "a", "--clock", "realtime", "--rate", "2",
+                            log="supervisor-a.log")
+        self.wait_for_text(self.out / "a" / "events.log", " start\n", 30)
+        time.sleep(1.0)
+        # A second supervisor on the same domain finds nobody free for its run.
+        b = self.supervisor(short, self.out / "b", "--ready-timeout-s", "3",
+                            log="supervisor-b.log")
+        self.assertNotEqual(self.wait(b, 30), 0)
+        self.assertIn("not ready", self.read_log("supervisor-b.log"))
+        # ... and the first run is untouched by it.
+        self.assertEqual(self.wait(a, 60), 0, self.read_log("supervisor-a.log"))
+        sa = summary(self.out / "a")
+        self.assertEqual(sa["result"], "ok")
+        self.assertAlmostEqual(sa["sim_time_s"], 19.99, places=6)
+        self.assertIn("CONFIGURE ignored", self.read_log("drone-1.log"))
+        for p in self.procs:
+            self.wait(p, 30)
+
+
+class BadInput(ShoalTestCase):
+    """Bad flags and bad files: a clear message naming what is wrong, never a crash or hang."""
+
+    def run_cmd(self, argv, timeout=20) -> subprocess.CompletedProcess:
+        r = subprocess.run([str(a) for a in argv], env=self.env, capture_output=True, text=True,
+                           timeout=timeout, check=False)
+        self.assertGreater(r.returncode, 0, r.stdout + r.stderr)  # an error, not a signal
+        return r
+
+    def test_scenario_with_an_unknown_key(self) -> None:
+        bad = scenario_variant(FORMATION, self.out / "bad.yaml", {"seed:": "sede: 1"})
+        r = self.run_cmd([self.bin / "shoal-supervisor", bad, "--out", self.out / "run",
+                          "--domain", self.domain])
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("bad.yaml:5", r.stderr)
+        self.assertIn("sede", r.stderr)
+
+    def test_truncated_scenario_through_the_launcher(self) -> None:
+        text = FORMATION.read_text()
+        cut = self.out / "cut.yaml"
+        cut.write_text(text[: text.index("graph:") + 12])
+        r = self.run_cmd([sys.executable, LAUNCHER, cut, "--out", self.out / "run",
+                          "--domain", self.domain, "--bin-dir", self.bin])
+        self.assertIn("cut.yaml", r.stderr)
+        self.assertFalse((self.out / "run" / "logs").exists(), "processes were started anyway")
+
+    def test_non_finite_value_in_a_scenario(self) -> None:
+        bad = scenario_variant(FORMATION, self.out / "nan.yaml", {"duration_s:": "duration_s: .nan"})
+        r = self.run_cmd([self.bin / "shoal-supervisor", bad, "--print-vehicles"])
+        self.assertIn("duration_s", r.stderr)
+
+    def test_missing_scenario_file(self) -> None:
+        r = self.run_cmd([self.bin / "shoal-supervisor", self.out / "nope.yaml", "--out",
+                          self.out / "run"])
+        self.assertIn("nope.yaml", r.stderr)
+
+    def test_bad_flags(self) -> None:
+        r = self.run_cmd([self.bin / "shoal-drone", "--id", "0"])
+        self.assertIn("--id", r.stderr)
+        r = self.run_cmd([self.bin / "shoal-drone", "--id", "two"])
+        self.assertIn("--id", r.stderr)
+        r = self.run_cmd([self.bin / "shoal-plant", "--domain", "999"])
+        self.assertIn("--domain", r.stderr)
+        r = self.run_cmd([self.bin / "shoal-supervisor", FORMATION, "--out", self.out / "run",
+                          "--clock", "sometimes"])
+        self.assertIn("--clock", r.stderr)
+        r = self.run_cmd([sys.executable, LAUNCHER, FORMATION, "--domain", "500"])
+        self.assertIn("--domain 500", r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
