@@ -28,3 +28,4 @@ add_subdirectory(system)
 add_test(NAME scripts:plot_run
          COMMAND ${SHOAL_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/scripts -v)
 set_tests_properties(scripts:plot_run PROPERTIES LABELS scripts TIMEOUT 120)
+add_subdirectory(bench)

@@ -47,7 +47,7 @@ shoal_system_test(NAME interrupt DOMAIN 108
                   TEST test_faults.Faults.test_ctrl_c_keeps_what_was_recorded_and_leaves_no_process)
 shoal_system_test(NAME bad_input DOMAIN 109
                   TEST test_faults.BadInput)
-shoal_system_test(NAME foreign_run_ignored DOMAIN 110
+shoal_system_test(NAME two_runs_one_domain DOMAIN 110
                   TEST test_faults.Faults.test_two_runs_on_one_domain_do_not_mix)
 shoal_system_test(NAME killed_supervisor DOMAIN 111
                   TEST test_faults.Faults.test_a_killed_supervisor_leaves_no_process_behind)

@@ -1,0 +1,119 @@
+// Cost of one control step, on board and in the plant, on the paper's
+// complete mission (google-benchmark). Run: build/tests/bench/shoal_bench.
+// The counter "x_realtime" says how many times faster than real time that
+// part of the loop could run; compare figures as ratios within one run (the
+// machine is shared and noisy).
+#include <benchmark/benchmark.h>
+
+#include <memory>
+#include <vector>
+
+#include "control/consensus.hpp"
+#include "control/onboard_controller.hpp"
+#include "scenario/onboard_config.hpp"
+#include "scenario/scenario.hpp"
+#include "sim/world.hpp"
+
+namespace {
+
+using namespace shoal;
+
+/// The complete mission flown for `warm_s` seconds, so the benchmarks see a
+/// converged formation with trained weights, not the zero start state.
+struct Mission {
+  explicit Mission(double warm_s)
+      : scenario(LoadScenario(SHOAL_SCENARIOS_DIR "/paper-complete.yaml")), world(scenario) {
+    for (const VehicleSpec& v : scenario.vehicles)
+      drones.push_back(std::make_unique<OnboardController>(MakeOnboardConfig(scenario, v.id)));
+    outs.resize(drones.size());
+    const auto steps = static_cast<std::uint64_t>(warm_s / world.control_period());
+    for (std::uint64_t k = 0; k < steps; ++k) Step();
+  }
+  void Step() {
+    for (int i = 0; i < world.size(); ++i) {
+      world.Measure(i, m);
+      drones[i]->Step(m, outs[i]);
+      if (outs[i].send_acoustic) world.SendAcoustic(i, outs[i].acoustic);
+      world.SetCommand(i, outs[i].tau);
+    }
+    world.Advance();
+  }
+  Scenario scenario;
+  World world;
+  std::vector<std::unique_ptr<OnboardController>> drones;
+  std::vector<OnboardOutput> outs;
+  Measurement m;
+};
+
+/// "x_realtime": simulated seconds per second of CPU if this were all the
+/// loop did (one iteration = one control period); 1 / x_realtime is the
+/// share of the period's budget it uses.
+void SetBudget(benchmark::State& state, double period_s) {
+  state.counters["x_realtime"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * period_s, benchmark::Counter::kIsRate);
+}
+
+// One follower's on-board step (DANNC eq. 28 with avoidance, two neighbours).
+void BM_FollowerStep(benchmark::State& state) {
+  Mission mission(60.0);
+  mission.world.Measure(1, mission.m);
+  OnboardController& c = *mission.drones[1];
+  OnboardOutput out;
+  for (auto _ : state) {
+    c.Step(mission.m, out);
+    benchmark::DoNotOptimize(out.tau);
+  }
+  SetBudget(state, mission.world.control_period());
+}
+BENCHMARK(BM_FollowerStep);
+
+// The leader's step (reference, detour, passage latch).
+void BM_LeaderStep(benchmark::State& state) {
+  Mission mission(60.0);
+  mission.world.Measure(0, mission.m);
+  OnboardController& c = *mission.drones[0];
+  OnboardOutput out;
+  for (auto _ : state) {
+    c.Step(mission.m, out);
+    benchmark::DoNotOptimize(out.tau);
+  }
+  SetBudget(state, mission.world.control_period());
+}
+BENCHMARK(BM_LeaderStep);
+
+// The plant's share of one control period: 3 measurements and 10 RK4
+// substeps per vehicle.
+void BM_PlantPeriod(benchmark::State& state) {
+  Mission mission(60.0);
+  Measurement m;
+  for (auto _ : state) {
+    for (int i = 0; i < mission.world.size(); ++i) mission.world.Measure(i, m);
+    mission.world.Advance();
+    benchmark::DoNotOptimize(m);
+  }
+  SetBudget(state, mission.world.control_period());
+}
+BENCHMARK(BM_PlantPeriod);
+
+// The whole closed loop of the 3-drone mission for one period, in one process.
+void BM_ClosedLoopPeriod(benchmark::State& state) {
+  Mission mission(60.0);
+  for (auto _ : state) mission.Step();
+  SetBudget(state, mission.world.control_period());
+}
+BENCHMARK(BM_ClosedLoopPeriod);
+
+// Gain design at configuration time (eq. 15), for scale.
+void BM_CareSolve(benchmark::State& state) {
+  const Vector3d mass(12.81, 20.01, 0.12);
+  const Vector6d q = Vector6d::Ones();
+  for (auto _ : state) {
+    ConsensusGains gains = ComputeConsensusGains(mass, q);
+    benchmark::DoNotOptimize(gains);
+  }
+}
+BENCHMARK(BM_CareSolve);
+
+}  // namespace
+
+BENCHMARK_MAIN();
