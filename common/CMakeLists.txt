@@ -1,4 +1,5 @@
 add_subdirectory(model)
+add_subdirectory(channel)
 add_subdirectory(control)
 add_subdirectory(scenario)
 add_subdirectory(sim)

@@ -18,6 +18,7 @@ function(shoal_unit_test name)
 endfunction()
 
 add_subdirectory(model)
+add_subdirectory(channel)
 add_subdirectory(control)
 add_subdirectory(scenario)
 add_subdirectory(sim)

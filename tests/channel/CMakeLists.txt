@@ -1,0 +1,1 @@
+shoal_unit_test(channel_test SOURCES channel_test.cpp LIBS shoal_channel)
