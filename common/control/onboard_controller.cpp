@@ -175,6 +175,11 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
       tr.v_n = at.v_n + r * o.v_ij_b;
       tr.psi = WrapAngle(at.psi + o.psi_ij);
       tr.r = at.r + o.r_ij;
+      // The observation as taken, rotated to NED with the heading of then.
+      tr.held.p_n = r * o.p_ij_b;
+      tr.held.v_n = r * o.v_ij_b;
+      tr.held.psi = o.psi_ij;
+      tr.held.r = o.r_ij;
     }
   }
 
@@ -209,10 +214,14 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
     if (!tr.valid || age > cfg_.max_observation_age_s) continue;
     ConsensusLink& l = links_[n_links++];
     l.a = 1.0;
-    l.rel.p_n = tr.q + age * tr.v_n - now_.p_odo;
-    l.rel.v_n = tr.v_n - now_.v_n;
-    l.rel.psi = WrapAngle(tr.psi + age * tr.r - now_.psi);
-    l.rel.r = tr.r - now_.r;
+    if (cfg_.predict_neighbours) {
+      l.rel.p_n = tr.q + age * tr.v_n - now_.p_odo;
+      l.rel.v_n = tr.v_n - now_.v_n;
+      l.rel.psi = WrapAngle(tr.psi + age * tr.r - now_.psi);
+      l.rel.r = tr.r - now_.r;
+    } else {
+      l.rel = tr.held;
+    }
     l.delta_j = scale * Offset(tr.id);
     rel_b_[n_rel++] = rt * l.rel.p_n;
     oldest = std::max(oldest, age);

@@ -39,6 +39,10 @@ struct OnboardConfig {
   double control_period_s = 0.01;
   double acoustic_period_s = 0.5;      ///< leader's formation broadcasts
   double max_observation_age_s = 1.0;  ///< older neighbour observations are dropped
+  /// Between frames, predict each neighbour forward by its observation's age
+  /// at constant velocity, compensating the drone's own motion since (true),
+  /// or use the last observation as it was taken (false: the naive hold).
+  bool predict_neighbours = true;
 
   /// Leader's mission plan (used for the detour look-ahead).
   std::vector<Vector2d> waypoints;
@@ -105,6 +109,7 @@ class OnboardController {
     Vector2d q = Vector2d::Zero();    // position, odometry frame (m)
     Vector2d v_n = Vector2d::Zero();  // velocity, NED (m/s)
     double psi = 0.0, r = 0.0;        // heading (rad), yaw rate (rad/s)
+    RelativeState held;               // the observation as taken (for the hold mode)
   };
   static constexpr int kOwnHistory = 256;
 

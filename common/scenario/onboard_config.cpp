@@ -18,6 +18,8 @@ OnboardConfig MakeOnboardConfig(const Scenario& s, int id) {
   c.mass_diag = s.vehicle.mass_diag;
   c.control_period_s = s.ControlPeriod();
   c.acoustic_period_s = 1.0 / s.rates.acoustic_hz;
+  c.max_observation_age_s = s.onboard.max_observation_age_s;
+  c.predict_neighbours = s.onboard.neighbour_prediction == NeighbourPrediction::kConstantVelocity;
   if (v.leader) {
     c.waypoints = s.reference.waypoints;
     c.speed_mps = s.reference.speed_mps;

@@ -415,6 +415,37 @@ void ParseSensors(Reader& r, const Node& n, const std::string& path, SensorSpec&
          {"passage_range_m", r.Into(s.passage_range_m)}});
 }
 
+/// The keys every link has (channel.camera, .own_state, .acoustic).
+std::vector<Reader::Field> LinkFields(Reader& r, channel::LinkSpec& l) {
+  return {{"loss", r.Into(l.loss.rate)},
+          {"burst_length", r.Into(l.loss.burst_length)},
+          {"delay_s", r.Into(l.delay_s)},
+          {"jitter_s", r.Into(l.jitter_s)},
+          {"reorder", r.Into(l.reorder)}};
+}
+
+void ParseChannel(Reader& r, const Node& n, const std::string& path, ChannelSpec& c) {
+  r.Map(n, path,
+        {{"camera",
+          [&](const Node& v, const std::string& p) {
+            r.Map(v, p, LinkFields(r, c.camera));
+          }},
+         {"own_state",
+          [&](const Node& v, const std::string& p) {
+            auto fields = LinkFields(r, c.own_state);
+            fields.push_back({"rate_hz", r.Into(c.own_state.rate_hz)});
+            r.Map(v, p, fields);
+          }},
+         {"acoustic", [&](const Node& v, const std::string& p) {
+            auto fields = LinkFields(r, c.acoustic.link);
+            fields.push_back({"sound_speed_mps", r.Into(c.acoustic.sound_speed_mps)});
+            fields.push_back({"bit_rate_bps", r.Into(c.acoustic.bit_rate_bps)});
+            fields.push_back({"message_bytes", r.Into(c.acoustic.message_bytes)});
+            fields.push_back({"range_m", r.Into(c.acoustic.range_m)});
+            r.Map(v, p, fields);
+          }}});
+}
+
 void ParseRoot(Reader& r, const Node& root, Scenario& s) {
   r.Record("", LineOf(root));
   r.Map(
@@ -512,11 +543,18 @@ void ParseRoot(Reader& r, const Node& root, Scenario& s) {
                  {"current", r.Into(s.disturbance.current)}});
         }},
        {"sensors", [&](const Node& v, const std::string& p) { ParseSensors(r, v, p, s.sensors); }},
-       // Reserved for the channel model (camera/acoustic loss, delay, …), a
-       // later feature: any mapping is accepted and its content ignored, so
-       // scenario files may already carry it.
-       {"channel", [&](const Node& v, const std::string& p) {
-          if (!v.IsMap()) r.Fail(p, "expected a mapping, got " + Describe(v));
+       {"channel", [&](const Node& v, const std::string& p) { ParseChannel(r, v, p, s.channel); }},
+       {"onboard",
+        [&](const Node& v, const std::string& p) {
+          r.Map(v, p,
+                {{"neighbour_prediction",
+                  [&](const Node& x, const std::string& q) {
+                    s.onboard.neighbour_prediction =
+                        r.Choice(x, q, {"constant_velocity", "hold"}) == 0
+                            ? NeighbourPrediction::kConstantVelocity
+                            : NeighbourPrediction::kHold;
+                  }},
+                 {"max_observation_age_s", r.Into(s.onboard.max_observation_age_s)}});
         }}});
   r.Require("", "name");
   r.Require("", "vehicles");
@@ -769,6 +807,26 @@ void CheckOwnRules(const Checker& c, const std::string& section, const Params& p
   }
 }
 
+void ValidateChannel(const Checker& c, const Scenario& s) {
+  // The channel's own rules; its messages already name the field
+  // (channel.camera.loss: ...), reported at the field's line when it has one.
+  auto check = [&c](const std::string& section, auto&& validate) {
+    try {
+      validate(section);
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      const auto colon = what.find(':');
+      const std::string field = colon == std::string::npos ? section : what.substr(0, colon);
+      c.Fail(field, what.substr(colon == std::string::npos ? 0 : colon + 2));
+    }
+  };
+  check("channel.camera", [&](const std::string& w) { s.channel.camera.Validate(w); });
+  check("channel.own_state", [&](const std::string& w) { s.channel.own_state.Validate(w); });
+  check("channel.acoustic", [&](const std::string& w) { s.channel.acoustic.Validate(w); });
+  if (s.channel.camera.rate_hz != 0.0) c.Fail("channel.camera", "its rate is rates.camera_hz");
+  c.Positive(s.onboard.max_observation_age_s, "onboard.max_observation_age_s");
+}
+
 void Validate(const Reader& r, const Scenario& s) {
   const Checker c(r);
   if (s.name.empty()) c.Fail("name", "must not be empty");
@@ -796,6 +854,7 @@ void Validate(const Reader& r, const Scenario& s) {
   CheckOwnRules(c, "collision_avoidance", s.collision_avoidance);
   CheckOwnRules(c, "obstacle_avoidance", s.obstacle_avoidance);
   CheckOwnRules(c, "formation", s.formation);
+  ValidateChannel(c, s);
 }
 
 }  // namespace

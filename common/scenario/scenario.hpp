@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "channel/channel.hpp"
 #include "control/params.hpp"
 #include "model/types.hpp"
 #include "model/vehicle_model.hpp"
@@ -76,6 +77,29 @@ struct SensorSpec {
   double passage_range_m = 30.0;  ///< passages farther ahead than this are not reported
 };
 
+/// What the links between the world and the drones do (common/channel):
+/// neighbour observations (camera; its update rate is rates.camera_hz), the
+/// drone's own-state sensors (compass, DVL/IMU) — a separate, explicit setting
+/// because the control law tolerates far less delay there (DESIGN.md,
+/// "Rates") — and the acoustic messages between drones. All transparent by
+/// default.
+struct ChannelSpec {
+  channel::LinkSpec camera;     ///< per observer and neighbour
+  channel::LinkSpec own_state;  ///< per drone
+  channel::AcousticSpec acoustic;  ///< per sender and receiver
+};
+
+/// How a drone uses neighbour observations between frames.
+enum class NeighbourPrediction {
+  kConstantVelocity,  ///< predicted forward by its age, own motion compensated (default)
+  kHold,              ///< the last observation as it was taken
+};
+
+struct OnboardSpec {
+  NeighbourPrediction neighbour_prediction = NeighbourPrediction::kConstantVelocity;
+  double max_observation_age_s = 1.0;  ///< older observations are not used
+};
+
 struct DisturbanceSpec {
   bool paper_eq33 = true;              ///< f_i and w_i of eq. 33
   Vector2d current = Vector2d::Zero(); ///< constant current, NED (m/s)
@@ -101,6 +125,8 @@ struct Scenario {
   FormationParams formation;
   DisturbanceSpec disturbance;
   SensorSpec sensors;
+  ChannelSpec channel;
+  OnboardSpec onboard;
 
   const VehicleSpec& Vehicle(int id) const;  ///< throws std::out_of_range for an unknown id
   int LeaderId() const;
