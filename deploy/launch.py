@@ -48,6 +48,10 @@ def _die_with_parent() -> None:
     libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
 
 
+class Interrupted(Exception):
+    """Ctrl-C before every process was started: start no more."""
+
+
 class LaunchError(Exception):
     """A problem found before any process was started (bad flag, missing binary)."""
 
@@ -168,14 +172,11 @@ class Launcher:
         if self.interrupts == 1:
             print(f"\nshoal-launch: {signal.Signals(signum).name}, stopping every process "
                   f"(again to kill)", file=sys.stderr, flush=True)
-        for c in self.children:
-            if c.proc and c.proc.poll() is None:
-                try:
-                    c.proc.send_signal(sig)
-                except ProcessLookupError:
-                    pass
+        self.stop_all(sig)
 
     def start(self, child: Child, env: dict[str, str], echo: bool) -> None:
+        if self.interrupts:
+            raise Interrupted()
         log = open(child.log_path, "wb")
         if echo:
             child.proc = subprocess.Popen(child.argv, env=env, stdin=subprocess.DEVNULL,
@@ -236,6 +237,31 @@ class Launcher:
         print(f"shoal-launch: {scenario.name}: plant, {len(ids)} drones, supervisor on DDS "
               f"domain {domain}; logs in {logs}", file=sys.stderr, flush=True)
 
+        try:
+            self.start_all(a, env, plant, drone, supervisor, scenario, ids, domain, out)
+        except Interrupted:
+            print("shoal-launch: interrupted while starting; stopping what runs",
+                  file=sys.stderr, flush=True)
+            self.stop_all(signal.SIGINT)
+            for c in self.children:
+                try:
+                    c.proc.wait(timeout=TERM_GRACE_S)
+                except subprocess.TimeoutExpired:
+                    c.proc.kill()
+                    c.proc.wait()
+            return 130
+        return self.supervise(out)
+
+    def stop_all(self, sig) -> None:
+        for c in self.children:
+            if c.proc and c.proc.poll() is None:
+                try:
+                    c.proc.send_signal(sig)
+                except ProcessLookupError:
+                    pass
+
+    def start_all(self, a, env, plant, drone, supervisor, scenario, ids, domain, out) -> None:
+        logs = out / "logs"
         common = ["--domain", str(domain), "--log-level", a.log_level]
         self.start(Child("plant", [str(plant), *common, "--step-timeout-s",
                                    str(a.step_timeout_s)], logs / "plant.log"), env, False)
@@ -244,8 +270,9 @@ class Launcher:
                              logs / f"drone-{i}.log"), env, False)
         sup_argv = [str(supervisor), str(scenario), "--out", str(out), *common,
                     "--ready-timeout-s", str(a.ready_timeout_s)]
+        sup_argv += ["--rate", str(a.rate)]
         if a.clock:
-            sup_argv += ["--clock", a.clock, "--rate", str(a.rate)]
+            sup_argv += ["--clock", a.clock]
         if not a.no_plot:
             sup_argv += ["--plot", str(PLOT_SCRIPT)]
         if a.quiet or not sys.stderr.isatty():
@@ -253,6 +280,7 @@ class Launcher:
         self.supervisor = Child("supervisor", sup_argv, logs / "supervisor.log")
         self.start(self.supervisor, env, not a.quiet)
 
+    def supervise(self, out: Path) -> int:
         # Until the supervisor ends, report any other process that ends.
         while self.supervisor.proc.poll() is None:
             for c in self.children:
@@ -281,7 +309,8 @@ class Launcher:
         crashed = False
         for c in self.children:
             self.report_exit(c)
-            if c is not self.supervisor and c not in stragglers and c.proc.returncode not in (0, 130):
+            # A process that had to be terminated, or that failed, spoils an ok run.
+            if c is not self.supervisor and (c in stragglers or c.proc.returncode not in (0, 130)):
                 crashed = True
 
         code = self.supervisor.proc.returncode

@@ -86,6 +86,7 @@ bool PlantNode::Configure(const shoal_RunControl& rc) {
   rate_factor_ = rc.rate_factor > 0.0 ? rc.rate_factor : 1.0;
   drones_.clear();
   world_.reset();
+  PublishStatus(shoal_PLANT_CONFIGURING, "configuring");
   try {
     scenario_ = LoadScenario(rc.scenario_path);
     world_.emplace(*scenario_);
@@ -110,7 +111,8 @@ bool PlantNode::Configure(const shoal_RunControl& rc) {
     std::vector<int> missing;
     for (const Drone& d : drones_)
       if (d.writer->MatchedReaders() < 1) missing.push_back(d.id);
-    const bool cmds = cmd_.MatchedWriters() >= static_cast<int>(drones_.size());
+    const bool cmds = cmd_.MatchedWriters() >= static_cast<int>(drones_.size()) &&
+                      acoustic_.MatchedWriters() >= static_cast<int>(drones_.size());
     const bool sup = truth_.MatchedReaders() >= 1;
     if (missing.empty() && cmds && sup) break;
     // The supervisor may give up first (it names who is missing): honour its STOP.
@@ -125,7 +127,7 @@ bool PlantNode::Configure(const shoal_RunControl& rc) {
     if (stop_ || std::chrono::steady_clock::now() > deadline) {
       std::string who;
       for (int id : missing) who += " drone " + std::to_string(id);
-      if (!cmds) who += " (command writers)";
+      if (!cmds) who += " (command or acoustic writers)";
       if (!sup) who += " supervisor";
       spdlog::error("run {:#x}: not matched within {} s:{}", run_id_, opt_.match_timeout_s, who);
       PublishStatus(shoal_PLANT_ERROR, "not matched:" + who);
@@ -295,6 +297,7 @@ bool PlantNode::WaitForStart() {
 
 int PlantNode::Run() {
   spdlog::info("plant up on domain {}, waiting for run control", opt_.domain);
+  PublishStatus(shoal_PLANT_IDLE, "waiting for a run");
   if (!WaitForStart()) return stop_ ? 130 : 0;
   const bool realtime = clock_ == ClockMode::kRealtime;
   PublishStatus(shoal_PLANT_RUNNING, "running");

@@ -92,7 +92,10 @@ void DroneNode::OnRunControl(const shoal_RunControl& rc) {
       // telemetry before the first step (volatile samples are otherwise lost).
       const auto timeout = std::chrono::duration<double>(opt_.match_timeout_s);
       const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout);
-      if (!cmd_.WaitForReaders(1, ns) || !tel_.WaitForReaders(1, ns)) {
+      // Both ends must have matched (discovery is not symmetric in time): a
+      // reader that has not yet seen the writer drops what it sends.
+      if (!cmd_.WaitForReaders(1, ns) || !acoustic_.WaitForReaders(1, ns) ||
+          !tel_.WaitForReaders(1, ns) || !meas_.WaitForWriters(1, ns)) {
         spdlog::error("run {:#x}: plant or supervisor did not match within {} s", run_id_,
                       opt_.match_timeout_s);
         PublishStatus(shoal_DRONE_FAILSAFE, "plant or supervisor not found");
@@ -121,15 +124,15 @@ void DroneNode::OnRunControl(const shoal_RunControl& rc) {
   }
 }
 
-void DroneNode::OnMeasurement(const shoal_Measurement& wire) {
-  if (wire.run_id != run_id_ || !ctrl_) return;  // another run, or not configured
+bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
+  if (wire.run_id != run_id_ || !ctrl_) return false;  // another run, or not configured
   if (wire.drone_id != opt_.id) {
     // The partition should make this impossible; never act on it.
     if (foreign_measurements_++ == 0) {
       spdlog::error("step {}: measurement for drone {} reached drone {}; ignored", wire.step,
                     wire.drone_id, opt_.id);
     }
-    return;
+    return false;
   }
   ++measurements_;
   const dds::ConvertStatus cs = dds::FromIdl(wire, control_period_s_, m_);
@@ -189,6 +192,7 @@ void DroneNode::OnMeasurement(const shoal_Measurement& wire) {
   t.measurements = measurements_;
   t.foreign_measurements = foreign_measurements_;
   tel_.Write(t);
+  return true;
 }
 
 int DroneNode::Run() {
@@ -205,15 +209,14 @@ int DroneNode::Run() {
     }
     while (rc_.TakeOne(rc) > 0) OnRunControl(*rc);
     while (!done_ && meas_.TakeOne(m) > 0) {
-      OnMeasurement(*m);
-      last_measurement_ns_ = WallNs();
+      if (OnMeasurement(*m)) last_measurement_ns_ = WallNs();
     }
     if (state_ == shoal_DRONE_RUNNING && !done_) {
       if (last_measurement_ns_ == 0) last_measurement_ns_ = WallNs();
       const double idle_s = static_cast<double>(WallNs() - last_measurement_ns_) * 1e-9;
       if (idle_s > opt_.idle_timeout_s) {
         spdlog::error("run {:#x}: no measurement for {:.1f} s after step {}: plant or run gone, "
-                      "zero thrust",
+                      "stopping",
                       run_id_, idle_s, last_step_);
         PublishStatus(shoal_DRONE_FAILSAFE, "no measurement, plant gone?");
         return 1;

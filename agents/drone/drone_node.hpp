@@ -40,7 +40,8 @@ class DroneNode {
 
  private:
   void OnRunControl(const shoal_RunControl& rc);
-  void OnMeasurement(const shoal_Measurement& m);
+  /// Whether the sample was this run's and this drone's (and was acted on).
+  bool OnMeasurement(const shoal_Measurement& m);
   void PublishStatus(shoal_DroneState state, const std::string& detail);
 
   DroneOptions opt_;

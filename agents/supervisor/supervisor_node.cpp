@@ -156,7 +156,7 @@ void SupervisorNode::TakeStatus() {
       }
       const shoal_PlantStatus& s = ps[i];
       if (s.run_id != run_id_) {
-        plant_busy_ = s.run_id != 0;
+        plant_seen_ = true;  // alive: idle, or busy with another run
         continue;
       }
       const bool changed = !plant_ || plant_->state != s.state || std::strcmp(plant_->detail, s.detail) != 0;
@@ -202,20 +202,30 @@ bool SupervisorNode::WaitReady() {
       }
     }
     std::vector<std::string> absent, configuring;
-    if (!plant_ && !plant_busy_) {
-      absent.push_back("plant");
-    } else if (plant_->state != shoal_PLANT_READY) {
+    if (plant_ && plant_->state == shoal_PLANT_READY) {
+      // ready
+    } else if (plant_ || plant_seen_) {
       configuring.push_back("plant");
+    } else {
+      absent.push_back("plant");
     }
     for (const VehicleSpec& v : scenario_.vehicles) {
       auto it = drone_state_.find(v.id);
-      if (it == drone_state_.end() && !busy_.count(v.id)) {
-        absent.push_back(fmt::format("drone {}", v.id));
-      } else if (it->second != shoal_DRONE_READY) {
+      if (it != drone_state_.end() && it->second == shoal_DRONE_READY) continue;
+      if (it != drone_state_.end() || busy_.count(v.id)) {
         configuring.push_back(fmt::format("drone {}", v.id));
+      } else {
+        absent.push_back(fmt::format("drone {}", v.id));
       }
     }
-    if (absent.empty() && configuring.empty()) return true;
+    // Our readers must have matched every writer before START, or the first
+    // (volatile) samples could be dropped on our side.
+    const int n = static_cast<int>(scenario_.vehicles.size());
+    if (absent.empty() && configuring.empty() && tel_.MatchedWriters() >= n &&
+        truth_.MatchedWriters() >= 1) {
+      return true;
+    }
+    if (absent.empty() && configuring.empty()) configuring.push_back("(telemetry readers matching)");
     if (std::chrono::steady_clock::now() > deadline) {
       std::vector<std::string> parts;
       if (!absent.empty()) parts.push_back(fmt::format("{} never appeared", fmt::join(absent, ", ")));

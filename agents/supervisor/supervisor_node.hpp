@@ -93,7 +93,7 @@ class SupervisorNode {
   std::map<int, int> index_of_;  // drone id -> scenario index
   std::string not_ready_;        // why WaitReady gave up
   std::set<int> busy_;           // drones seen running another run
-  bool plant_busy_ = false;      // the plant was seen in another run
+  bool plant_seen_ = false;      // the plant was seen idle or in another run
   struct InputCounts {
     std::uint64_t measurements = 0, foreign = 0;  // as the drone last reported them
   };

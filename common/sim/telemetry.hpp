@@ -11,10 +11,11 @@
 
 namespace shoal {
 
-/// `mode` of a row written from the ground truth alone, because the drone's
+/// Mode bit of a row written from the ground truth alone, because the drone's
 /// telemetry for that step never arrived (a dead or lost drone): its
 /// controller fields are NaN, its pose, velocity and applied thrust are real.
-inline constexpr int kModeNoTelemetry = -1;
+/// Set alone (the controller's own mode bits are unknown for that row).
+inline constexpr int kModeNoTelemetry = 1 << 8;
 
 struct TelemetryRow {
   std::uint64_t step = 0;

@@ -9,6 +9,7 @@ test ends, passed or not.
 from __future__ import annotations
 
 import csv
+import ctypes
 import json
 import math
 import os
@@ -20,6 +21,11 @@ import time
 import unittest
 from collections import defaultdict
 from pathlib import Path
+
+
+def _die_with_parent() -> None:
+    """preexec_fn: the child is killed when the test process dies (a ctest timeout)."""
+    ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
 
 
 def _env_path(name: str) -> Path:
@@ -60,7 +66,8 @@ class ShoalTestCase(unittest.TestCase):
         """Starts a process with stdout+stderr into out/<log>."""
         f = open(self.out / log, "wb")
         p = subprocess.Popen([str(a) for a in argv], env=self.env, stdout=f,
-                             stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+                             stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                             preexec_fn=_die_with_parent)
         f.close()
         self.procs.append(p)
         return p

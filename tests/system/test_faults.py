@@ -47,13 +47,16 @@ class Faults(ShoalTestCase):
         self.assertIn("drone 3 never appeared", s["reason"])
         self.assertNotIn("drone 1", s["reason"])
         self.assertNotIn("drone 2", s["reason"])
+        self.assertNotIn("plant", s["reason"].split("never appeared")[0])
         self.assertIn(s["reason"], log)
         self.assertIsNone(s["min_pair_distance_m"])  # nothing flown, nothing made up
         for p in self.procs:
             self.wait(p, 30)
 
     def test_a_killed_drone_is_a_miss_not_a_hang(self) -> None:
-        drones = self.start_all(plant_args=("--step-timeout-s", "0.2", "--lost-after", "3"))
+        # 0.5 s per step: long for a live drone even on a loaded machine, and
+        # the dead one is lost after 1.5 s.
+        drones = self.start_all(plant_args=("--step-timeout-s", "0.5", "--lost-after", "3"))
         sup = self.supervisor(COMPLETE, self.out / "run")
         self.wait_for_text(self.out / "run" / "events.log", " start\n", 30)
         time.sleep(0.3)
@@ -70,12 +73,12 @@ class Faults(ShoalTestCase):
         self.assertAlmostEqual(s["sim_time_s"], 299.99, places=6)  # the others flew on
         self.assertIn("drone 3 lost", self.read_log("plant.log"))
         # Drone 3 is still in telemetry.csv to the end, from the ground truth
-        # (mode -1, controller fields NaN), with its thrusters off.
+        # (mode bit 256 alone, controller fields NaN), with its thrusters off.
         with open(self.out / "run" / "telemetry.csv") as f:
             rows = [r for r in csv.DictReader(f) if r["id"] == "3"]
         self.assertEqual(len(rows), 30000)
         last = rows[-1]
-        self.assertEqual(last["mode"], "-1")
+        self.assertEqual(last["mode"], "256")
         self.assertEqual(last["tau_x"], "nan")
         for axis in ("x", "y", "n"):
             self.assertEqual(float(last[f"tau_applied_{axis}"]), 0.0)
@@ -151,7 +154,11 @@ class Faults(ShoalTestCase):
         b = self.supervisor(short, self.out / "b", "--ready-timeout-s", "3",
                             log="supervisor-b.log")
         self.assertNotEqual(self.wait(b, 30), 0)
-        self.assertIn("not ready", self.read_log("supervisor-b.log"))
+        sb = summary(self.out / "b")
+        self.assertIn("not ready for this run", sb["reason"])
+        self.assertNotIn("never appeared", sb["reason"])
+        for name in ("plant", "drone 1", "drone 2", "drone 3"):
+            self.assertIn(name, sb["reason"])
         # ... and the first run is untouched by it.
         self.assertEqual(self.wait(a, 60), 0, self.read_log("supervisor-a.log"))
         sa = summary(self.out / "a")
