@@ -52,7 +52,60 @@ World::World(const Scenario& s)
     senses_idx_.push_back(idx);
     has_fix_.push_back(s.SensesReference(v.id));
   }
-  inbox_.resize(truth_.size());
+  const size_t n = truth_.size();
+  enum Kind { kCamera = 1, kOwnState = 2, kAcoustic = 3 };
+  camera_links_.resize(n);
+  acoustic_links_.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const int id = truth_[i].id;
+    for (int j : senses_idx_[i]) {
+      camera_links_[i].emplace_back(s.channel.camera,
+                                    channel::LinkSeed(s.seed, kCamera, id, truth_[j].id));
+    }
+    own_links_.emplace_back(s.channel.own_state, channel::LinkSeed(s.seed, kOwnState, id, id));
+    for (size_t j = 0; j < n; ++j) {
+      acoustic_links_[i].emplace_back(s.channel.acoustic.link,
+                                      channel::LinkSeed(s.seed, kAcoustic, id, truth_[j].id));
+    }
+    own_latest_.push_back({truth_[i].state.eta[2], truth_[i].state.nu});
+  }
+  camera_queue_.resize(n);
+  own_queue_.resize(n);
+  inbox_.resize(n);
+}
+
+namespace {
+
+/// Moves the items of `queue` due at `t` (in delivery order) to `deliver`,
+/// keeps the rest.
+template <typename T, typename F>
+void TakeDue(std::vector<T>& queue, double t, F&& deliver) {
+  constexpr double kSlack = 1e-9;
+  std::stable_sort(queue.begin(), queue.end(), [](const T& a, const T& b) {
+    return a.at < b.at || (a.at == b.at && a.seq < b.seq);
+  });
+  size_t k = 0;
+  for (; k < queue.size() && queue[k].at <= t + kSlack; ++k) deliver(queue[k].value);
+  queue.erase(queue.begin(), queue.begin() + static_cast<long>(k));
+}
+
+}  // namespace
+
+World::ChannelStats World::channel_stats() const {
+  ChannelStats c;
+  auto add = [](channel::LinkStats& sum, const channel::LinkStats& s) {
+    sum.offered += s.offered;
+    sum.rate_limited += s.rate_limited;
+    sum.lost += s.lost;
+    sum.delivered += s.delivered;
+  };
+  for (const auto& links : camera_links_)
+    for (const auto& l : links) add(c.camera, l.stats());
+  for (const auto& l : own_links_) add(c.own_state, l.stats());
+  for (const auto& links : acoustic_links_)
+    for (const auto& l : links) add(c.acoustic, l.stats());
+  c.acoustic_out_of_range = acoustic_out_of_range_;
+  return c;
 }
 
 int World::IndexOf(int id) const {
@@ -67,8 +120,14 @@ void World::Measure(int i, Measurement& m) {
   m = Measurement{};
   m.step = step_;
   m.t_s = t;
-  m.psi = me.eta[2];
-  m.nu = me.nu;
+  // Own-state sensors: the sample of now goes through its link; the drone
+  // gets the newest one delivered by now (held when late or lost).
+  if (const auto at = own_links_[i].Offer(t)) {
+    own_queue_[i].push_back({*at, seq_++, OwnSample{me.eta[2], me.nu}});
+  }
+  TakeDue(own_queue_[i], t, [&](const OwnSample& o) { own_latest_[i] = o; });
+  m.psi = own_latest_[i].psi;
+  m.nu = own_latest_[i].nu;
 
   const Matrix2d rt = Rot2(me.eta[2]).transpose();
   const Vector2d p_i = me.eta.head<2>();
@@ -80,14 +139,14 @@ void World::Measure(int i, Measurement& m) {
   const double stamp = static_cast<double>(std::llround(t * 1e9)) / 1e9;
   if (IsCameraStep()) {
     const double half_fov = 0.5 * cam.fov_deg * std::numbers::pi / 180.0;
-    for (int j : senses_idx_[i]) {
+    for (size_t k = 0; k < senses_idx_[i].size(); ++k) {
+      const int j = senses_idx_[i][k];
       const VehicleState& other = truth_[j].state;
       const Vector2d rel_b = rt * (other.eta.head<2>() - p_i);
       const double range = rel_b.norm();
       const double bearing = std::atan2(rel_b.y(), rel_b.x());
       if (range > cam.range_m || (cam.fov_deg < 360.0 && std::abs(bearing) > half_fov)) continue;
-      if (m.n_neighbours >= kMaxNeighbours) break;
-      NeighbourObservation& o = m.neighbours[m.n_neighbours++];
+      NeighbourObservation o;
       o.id = truth_[j].id;
       o.stamp_s = stamp;
       const Vector2d v_j = Rot2(other.eta[2]) * other.nu.head<2>();
@@ -104,8 +163,20 @@ void World::Measure(int i, Measurement& m) {
       if (cam.noise_vel_mps > 0.0) {
         o.v_ij_b += cam.noise_vel_mps * Vector2d(normal_(rng_), normal_(rng_));
       }
+      if (const auto at = camera_links_[i][k].Offer(t)) camera_queue_[i].push_back({*at, seq_++, o});
     }
   }
+  // What arrives now: for each neighbour only its newest image (an older one
+  // arriving with it is superseded).
+  TakeDue(camera_queue_[i], t, [&](const NeighbourObservation& o) {
+    for (int k = 0; k < m.n_neighbours; ++k) {
+      if (m.neighbours[k].id == o.id) {
+        if (o.stamp_s > m.neighbours[k].stamp_s) m.neighbours[k] = o;
+        return;
+      }
+    }
+    if (m.n_neighbours < kMaxNeighbours) m.neighbours[m.n_neighbours++] = o;
+  });
 
   for (const ObstacleSpec& ob : s_.obstacles) {
     const Vector2d rel = ob.center - p_i;
@@ -143,11 +214,9 @@ void World::Measure(int i, Measurement& m) {
     m.reference = path_.At(t);
   }
 
-  for (const AcousticMessage& a : inbox_[i]) {
-    if (m.n_acoustic >= kMaxAcoustic) break;
-    m.acoustic[m.n_acoustic++] = a;
-  }
-  inbox_[i].clear();
+  TakeDue(inbox_[i], t, [&](const AcousticMessage& a) {
+    if (m.n_acoustic < kMaxAcoustic) m.acoustic[m.n_acoustic++] = a;  // the modem's buffer
+  });
 }
 
 bool World::SetCommand(int i, const Vector3d& tau) {
@@ -159,10 +228,17 @@ bool World::SetCommand(int i, const Vector3d& tau) {
 
 void World::SendAcoustic(int i, const AcousticMessage& msg) {
   const Vector2d p = truth_[i].state.eta.head<2>();
+  const channel::AcousticSpec& ac = s_.channel.acoustic;
   for (size_t j = 0; j < truth_.size(); ++j) {
     if (static_cast<int>(j) == i) continue;
-    if ((truth_[j].state.eta.head<2>() - p).norm() > acoustic_range_m_) continue;
-    inbox_[j].push_back(msg);
+    const double d = (truth_[j].state.eta.head<2>() - p).norm();
+    if (d > ac.range_m) {
+      ++acoustic_out_of_range_;
+      continue;
+    }
+    if (const auto at = acoustic_links_[i][j].OfferWithExtraDelay(msg.sent_s, ac.Latency(d))) {
+      inbox_[j].push_back({*at, seq_++, msg});
+    }
   }
 }
 

@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "channel/channel.hpp"
 #include "control/measurement.hpp"
 #include "control/reference_path.hpp"
 #include "model/vehicle_model.hpp"
@@ -40,8 +41,11 @@ class World {
   const ReferencePath& reference() const { return path_; }
 
   /// The measurement of vehicle `index` at the current step: own heading and
-  /// body velocity; on camera steps the neighbours it senses that are in
-  /// range and field of view (relative, body frame, with noise); obstacles in
+  /// body velocity as its own-state sensors last delivered them (own_state
+  /// channel; fresh by default); the camera observations of neighbours that
+  /// arrive by now (taken on camera steps of the neighbours it senses in range
+  /// and field of view, relative, body frame, with noise, stamped with the
+  /// time they were taken, then through the camera channel); obstacles in
   /// sonar range; the passage ahead; the leader also its fix and the
   /// reference; acoustic messages due for it. Deterministic for a seed.
   /// Call once per vehicle per step, in index order.
@@ -51,8 +55,10 @@ class World {
   /// non-finite command is treated as zero thrust (returns false).
   bool SetCommand(int index, const Vector3d& tau_cmd);
 
-  /// Queues an acoustic message from vehicle `index` for every other vehicle
-  /// within acoustic range; delivered with the next measurements.
+  /// Sends an acoustic message from vehicle `index` to every other vehicle
+  /// within acoustic range, through the acoustic channel (propagation at the
+  /// speed of sound, air time, loss, jitter); each copy is delivered with the
+  /// first measurement at or after its arrival.
   void SendAcoustic(int index, const AcousticMessage& msg);
 
   /// Integrates every vehicle over one control period (substeps of RK4 at the
@@ -61,21 +67,48 @@ class World {
 
   bool IsCameraStep() const { return step_ % camera_every_ == 0; }
 
+  /// What each kind of link did so far, summed over its links.
+  struct ChannelStats {
+    channel::LinkStats camera, own_state, acoustic;
+    std::uint64_t acoustic_out_of_range = 0;
+  };
+  ChannelStats channel_stats() const;
+
  private:
+  template <typename T>
+  struct Pending {
+    double at = 0.0;         // delivery time (s)
+    std::uint64_t seq = 0;   // order of production, for a stable delivery order
+    T value;
+  };
+  struct OwnSample {
+    double psi = 0.0;
+    Vector3d nu = Vector3d::Zero();
+  };
   Scenario s_;
   VehicleModel model_;
   ReferencePath path_;
   std::vector<VehicleTruth> truth_;
   std::vector<std::vector<int>> senses_idx_;
   std::vector<bool> has_fix_;
-  std::vector<std::vector<AcousticMessage>> inbox_;
+  // Channels (common/channel): one link per observer and neighbour, per
+  // drone's own-state sensors, per acoustic sender and receiver; what is on
+  // its way waits in a per-receiver queue.
+  std::vector<std::vector<channel::Link>> camera_links_;    // [i][k]: i observes senses_idx_[i][k]
+  std::vector<channel::Link> own_links_;                    // [i]
+  std::vector<std::vector<channel::Link>> acoustic_links_;  // [from][to]
+  std::vector<std::vector<Pending<NeighbourObservation>>> camera_queue_;
+  std::vector<std::vector<Pending<OwnSample>>> own_queue_;
+  std::vector<OwnSample> own_latest_;  // the own state the drone's sensors last delivered
+  std::vector<std::vector<Pending<AcousticMessage>>> inbox_;
+  std::uint64_t seq_ = 0;
+  std::uint64_t acoustic_out_of_range_ = 0;
   std::uint64_t step_ = 0;
   double period_;
   int substeps_;
   std::uint64_t camera_every_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
-  double acoustic_range_m_ = 1000.0;
 };
 
 /// Distance of a point from a passage's walls: inside when its projection on

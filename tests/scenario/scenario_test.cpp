@@ -552,4 +552,46 @@ TEST_CASE("every vehicle reaches the reference through the sensing graph", "[sce
   CHECK_THAT(relay, Contains("reference.waypoints: needs at least 2 waypoints"));
 }
 
+
+TEST_CASE("channel and onboard sections: read, and bad values named", "[scenario][channel]") {
+  const Scenario s = ParseScenario(
+      kBase +
+          "channel:\n"
+          "  camera: {delay_s: 0.2, jitter_s: 0.05, loss: 0.3, burst_length: 4}\n"
+          "  own_state: {delay_s: 0.01, rate_hz: 50}\n"
+          "  acoustic: {loss: 0.1, bit_rate_bps: 256, message_bytes: 16, range_m: 300}\n"
+          "onboard: {neighbour_prediction: hold, max_observation_age_s: 2}\n",
+      kOrigin);
+  CHECK(s.channel.camera.delay_s == 0.2);
+  CHECK(s.channel.camera.jitter_s == 0.05);
+  CHECK(s.channel.camera.loss.rate == 0.3);
+  CHECK(s.channel.camera.loss.burst_length == 4);
+  CHECK(s.channel.own_state.rate_hz == 50);
+  CHECK(s.channel.acoustic.bit_rate_bps == 256);
+  CHECK(s.channel.acoustic.message_bytes == 16);
+  CHECK(s.channel.acoustic.range_m == 300);
+  CHECK(s.onboard.neighbour_prediction == NeighbourPrediction::kHold);
+  CHECK(s.onboard.max_observation_age_s == 2);
+  // Defaults are transparent.
+  const Scenario d = ParseScenario(kBase, kOrigin);
+  CHECK(d.channel.camera.transparent());
+  CHECK(d.channel.own_state.transparent());
+  CHECK(d.onboard.neighbour_prediction == NeighbourPrediction::kConstantVelocity);
+
+  CheckRejected({
+      {kBase + "channel: {camera: {loss: 1}}\n", 7, "channel.camera.loss", "must be in [0, 1)"},
+      {kBase + "channel:\n  camera: {loss: 0.9, burst_length: 2}\n", 8,
+       "channel.camera.burst_length", "too short"},
+      {kBase + "channel:\n  own_state: {delay_s: -0.1}\n", 8, "channel.own_state.delay_s",
+       "must not be negative"},
+      {kBase + "channel:\n  acoustic: {jitter_s: .nan}\n", 8, "channel.acoustic.jitter_s",
+       "finite"},
+      {kBase + "channel: {camera: {rate_hz: 5}}\n", 7, "channel.camera.rate_hz", "unknown key"},
+      {kBase + "channel: {radio: {}}\n", 7, "channel.radio", "unknown key"},
+      {kBase + "onboard: {neighbour_prediction: kalman}\n", 7, "onboard.neighbour_prediction",
+       "kalman"},
+      {kBase + "onboard: {max_observation_age_s: 0}\n", 7, "onboard.max_observation_age_s",
+       "must be > 0"},
+  });
+}
 }  // namespace shoal

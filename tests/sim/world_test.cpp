@@ -131,8 +131,14 @@ TEST_CASE("acoustic messages reach the others once", "[world]") {
   w.Measure(0, m);
   CHECK(m.n_acoustic == 0);  // not to the sender
   w.Measure(1, m);
+  CHECK(m.n_acoustic == 0);  // still in the water: 10 m at 1500 m/s is 6.7 ms
+  w.Advance();
+  w.Measure(0, m);
+  CHECK(m.n_acoustic == 0);
+  w.Measure(1, m);
   REQUIRE(m.n_acoustic == 1);
   CHECK(m.acoustic[0].formation_scale == 0.6);
+  w.Advance();
   w.Measure(1, m);
   CHECK(m.n_acoustic == 0);  // delivered once
 }
@@ -143,4 +149,89 @@ TEST_CASE("InsidePassage follows the walls", "[world]") {
   CHECK_FALSE(InsidePassage(p, Vector2d(5, 4.1)));
   CHECK_FALSE(InsidePassage(p, Vector2d(-0.1, 0)));
   CHECK_FALSE(InsidePassage(p, Vector2d(10.1, 0)));
+}
+
+namespace {
+
+Scenario WithChannel(const std::string& channel_yaml) {
+  return ParseScenario(R"(
+name: channel-test
+duration_s: 10
+rates: {control_hz: 100, camera_hz: 20}
+vehicles:
+  - {id: 1, leader: true, initial: [0, 0, 0], offset: [0, 0]}
+  - {id: 2, initial: [0, 10, 0], offset: [0, 10], initial_nu: [0.5, 0, 0.1]}
+graph:
+  reference: [1]
+  senses: {2: [1]}
+reference: {waypoints: [[0, 0], [50, 0]], speed_mps: 0.2}
+disturbance: {paper_eq33: false}
+)" + channel_yaml,
+                       "channel-test.yaml");
+}
+
+}  // namespace
+
+TEST_CASE("camera delay: an image arrives late, stamped with the time it was taken", "[world][channel]") {
+  World w(WithChannel("channel: {camera: {delay_s: 0.12}}\n"));
+  Measurement m;
+  std::vector<std::pair<double, double>> arrivals;  // (arrival time, stamp)
+  for (int k = 0; k < 100; ++k) {
+    w.Measure(0, m);
+    w.Measure(1, m);
+    for (int n = 0; n < m.n_neighbours; ++n) arrivals.emplace_back(m.t_s, m.neighbours[n].stamp_s);
+    w.Advance();
+  }
+  REQUIRE(arrivals.size() == 18);  // images at 0, 0.05, ..., 0.85 s; those after 0.87 s still on their way
+  for (const auto& [at, stamp] : arrivals) {
+    CHECK(at - stamp == Approx(0.12).margin(1e-9));  // 120 ms is exactly 12 steps
+  }
+}
+
+TEST_CASE("own-state delay: the drone gets its heading and velocity of delay_s ago", "[world][channel]") {
+  World fresh(WithChannel("")), late(WithChannel("channel: {own_state: {delay_s: 0.05}}\n"));
+  Measurement a, b;
+  std::vector<double> psi_fresh;
+  for (int k = 0; k < 60; ++k) {
+    fresh.Measure(1, a);
+    late.Measure(1, b);
+    psi_fresh.push_back(a.psi);
+    if (k >= 5) {
+      CHECK(b.psi == psi_fresh[k - 5]);
+      CHECK(b.t_s == a.t_s);
+    } else {
+      CHECK(b.psi == psi_fresh[0]);  // before the first sample arrives: the initial state
+    }
+    fresh.Advance();
+    late.Advance();
+  }
+  CHECK(psi_fresh.back() != psi_fresh.front());  // it turns (r = 0.1), so the check means something
+}
+
+TEST_CASE("camera loss: seeded, reproducible, at the configured rate", "[world][channel]") {
+  auto received = [](std::uint64_t seed) {
+    Scenario s = WithChannel("channel: {camera: {loss: 0.3, burst_length: 3}}\n");
+    s.seed = seed;
+    World w(s);
+    Measurement m;
+    std::vector<double> stamps;
+    for (int k = 0; k < 4000; ++k) {
+      w.Measure(0, m);
+      w.Measure(1, m);
+      for (int n = 0; n < m.n_neighbours; ++n) stamps.push_back(m.neighbours[n].stamp_s);
+      w.Advance();
+    }
+    const auto stats = w.channel_stats().camera;
+    CHECK(stats.offered == 800);  // 40 s at 20 Hz
+    CHECK(stats.delivered + stats.lost == stats.offered);
+    CHECK(stats.delivered == stamps.size());
+    return stamps;
+  };
+  const auto a = received(5), b = received(5), c = received(6);
+  CHECK(a == b);
+  CHECK(a != c);
+  // 800 images, 30 % lost in bursts of 3: about 560 arrive; a loose band (the
+  // exact statistics are tested in channel_test).
+  CHECK(a.size() > 480);
+  CHECK(a.size() < 640);
 }
