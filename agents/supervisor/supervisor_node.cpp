@@ -19,8 +19,11 @@ namespace shoal::app {
 namespace {
 
 constexpr dds_attach_t kTruth = 1, kTel = 2, kDroneStatus = 3, kPlantStatus = 4;
-/// Steps a record may wait for late telemetry before it is written without it.
-constexpr std::uint64_t kJoinWindow = 400;
+/// How long (wall clock) a step may wait for late samples before it is
+/// written without them. Wall time, not steps: a lockstep run makes thousands
+/// of steps per second, and a sample repaired by a DDS retransmission arrives
+/// tens of milliseconds late.
+constexpr std::int64_t kJoinWaitNs = 2'000'000'000;
 
 std::uint64_t NewRunId() {
   std::random_device rd;
@@ -107,7 +110,10 @@ void SupervisorNode::Event(const std::string& what) {
 
 SupervisorNode::StepRecord& SupervisorNode::At(std::uint64_t step) {
   StepRecord& r = pending_[step];
-  if (r.rows.empty()) r.rows.resize(scenario_.vehicles.size());
+  if (r.rows.empty()) {
+    r.rows.resize(scenario_.vehicles.size());
+    r.first_seen_ns = WallNs();
+  }
   return r;
 }
 
@@ -349,7 +355,8 @@ void SupervisorNode::Flush(bool all) {
     auto it = pending_.begin();
     StepRecord& r = it->second;
     const bool complete = r.has_truth && r.n_rows == static_cast<int>(r.rows.size());
-    const bool stale = any_truth_ && last_truth_step_ >= it->first + kJoinWindow;
+    const bool stale = any_truth_ && last_truth_step_ > it->first &&
+                       WallNs() - r.first_seen_ns > kJoinWaitNs;
     if (!complete && !stale && !all) break;
     if (r.has_truth) {
       Emit(it->first, r);

@@ -53,6 +53,7 @@ class SupervisorNode {
     std::vector<Vector3d> tau_applied;
     std::vector<std::optional<TelemetryRow>> rows;
     int n_rows = 0;
+    std::int64_t first_seen_ns = 0;  // wall clock of its first sample
   };
 
   void Event(const std::string& what);

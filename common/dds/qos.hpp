@@ -41,8 +41,9 @@
 //   the lease (PLATFORM.md: 500 ms lease -> detected after about 405 ms;
 //   without it, the 10 s participant lease). The reader's lease must be >=
 //   the writer's to match (request-offered); use the same value on both ends.
-// - Recording: reliable, keep-last N (default 256 samples = 2.56 s at
-//   100 Hz). Recorders want every sample; keep-all would give back-pressure
+// - Recording: reliable, keep-last N (default 2048 samples per instance:
+//   20 s at 100 Hz in realtime, about 0.3 s of a lockstep run, ample for a
+//   lost packet's repair). Recorders want every sample; keep-all would give back-pressure
 //   onto the plant and the drones (a slow recorder would slow the control
 //   loop, and in the realtime clock break its pacing), so the history is
 //   deep but bounded.
@@ -97,7 +98,7 @@ enum class Profile { kSensorStream, kLockstepStream, kCommand, kRunControl, kSta
 inline constexpr dds_duration_t kDefaultLivelinessLease = DDS_MSECS(500);
 inline constexpr std::int32_t kLockstepDepth = 8;
 inline constexpr std::int32_t kCommandDepth = 8;
-inline constexpr std::int32_t kDefaultRecordingDepth = 256;
+inline constexpr std::int32_t kDefaultRecordingDepth = 2048;
 
 /// Settings of the profiles that a deployment may change.
 struct QosOptions {
