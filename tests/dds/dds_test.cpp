@@ -837,7 +837,7 @@ TEST_CASE("QoS profiles set what qos.hpp documents", "[qos]") {
   REQUIRE(dds_qget_liveliness(fast.get(), &lkind, &lease));
   CHECK(lease == DDS_MSECS(200));
 
-  CHECK(history(dds::RecordingQos()) == HK{DDS_HISTORY_KEEP_LAST, 256});
+  CHECK(history(dds::RecordingQos()) == HK{DDS_HISTORY_KEEP_LAST, 2048});
   CHECK(history(dds::MakeQos(dds::Profile::kRecording, {DDS_MSECS(500), 64})) ==
         HK{DDS_HISTORY_KEEP_LAST, 64});
   CHECK(reliability(dds::RecordingQos()) == DDS_RELIABILITY_RELIABLE);
