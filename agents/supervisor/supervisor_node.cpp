@@ -479,7 +479,7 @@ int SupervisorNode::Run() {
       last_progress = WallNs();
       Progress(false);
     }
-    if (plant_error_) break;
+    if (plant_error_ || !metrics_.divergence().empty()) break;
     if (plant_done_) {
       // Everything the plant wrote is on its way: drain until the last step
       // is complete or a short grace period passed.
@@ -502,6 +502,11 @@ int SupervisorNode::Run() {
   }
   if (opt_.progress) Progress(true);
   if (stop_) return Finish(130, "interrupted by a signal");
+  if (!metrics_.divergence().empty()) {
+    Event("diverged: " + metrics_.divergence());
+    return Finish(3, fmt::format("diverged at {:.2f} s: {}", metrics_.divergence_time(),
+                                 metrics_.divergence()));
+  }
   if (plant_error_) return Finish(3, "plant error: " + plant_detail_);
   return Finish(0, "completed");
 }

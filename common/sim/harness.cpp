@@ -128,6 +128,10 @@ HarnessResult RunHarness(const Scenario& s, const HarnessOptions& opt) {
       }
     }
     metrics.Add(t, samples);
+    if (!metrics.divergence().empty()) {
+      log(t, "diverged: " + metrics.divergence());
+      break;  // a run that blew up ends here, with the numbers of before
+    }
     world.Advance();
   }
   const double wall =

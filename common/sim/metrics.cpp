@@ -1,5 +1,7 @@
 #include "sim/metrics.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -25,9 +27,24 @@ void RunMetrics::SetLatency(double p50, double p99, double mx, long n) {
   lat_n_ = n;
 }
 
+void RunMetrics::Diverge(double t, const std::string& why) {
+  if (!divergence_.empty()) return;
+  divergence_ = why;
+  divergence_t_ = t;
+}
+
 void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
   t_last_ = t;
   ++steps_;
+  for (const DroneSample& d : x) {
+    if (!d.eta.allFinite() || !d.nu.allFinite()) {
+      Diverge(t, fmt::format("vehicle {} state is not finite", d.id));
+    } else if (d.nu.head<2>().norm() > opt_.max_speed_mps) {
+      Diverge(t, fmt::format("vehicle {} at {:.1f} m/s (limit {:.1f})", d.id,
+                             d.nu.head<2>().norm(), opt_.max_speed_mps));
+    }
+  }
+  if (!divergence_.empty()) return;  // keep the numbers of before
   const int leader = s_.LeaderId();
   double scale = last_scale_;
   for (const DroneSample& d : x)
@@ -61,6 +78,15 @@ void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
         }
       }
     }
+  }
+  if (max_err > opt_.divergence_error_m) {
+    Diverge(t, fmt::format("a pair is {:.1f} m off its desired distance (limit {:.0f} m)", max_err,
+                           opt_.divergence_error_m));
+  }
+  if (steady && t >= opt_.transient_s && !pairs_.empty()) {
+    tail_sum_sq_ += sum_sq;
+    tail_n_ += static_cast<long>(pairs_.size());
+    tail_max_ = std::max(tail_max_, max_err);
   }
   if (steady) {
     any_steady_sample_ = true;
@@ -148,6 +174,18 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
     j["min_obstacle_time_s"] = min_obstacle_t_;
   }
   j["collisions"] = collisions_;
+  if (tail_n_ > 0) {
+    j["pair_error_rms_m"] = std::sqrt(tail_sum_sq_ / static_cast<double>(tail_n_));
+    j["pair_error_max_m"] = tail_max_;
+  } else {
+    j["pair_error_rms_m"] = nullptr;
+    j["pair_error_max_m"] = nullptr;
+  }
+  if (divergence_.empty()) {
+    j["diverged"] = nullptr;
+  } else {
+    j["diverged"] = {{"time_s", divergence_t_}, {"reason", divergence_}};
+  }
   if (s_.passages.empty() || min_wall_ > 1e299) {
     j["min_wall_distance_m"] = nullptr;
   } else {

@@ -34,6 +34,12 @@ struct MetricsOptions {
   /// Peak forces are also reported after this time: the initial convergence
   /// (about 30 s on the paper mission), when sway is at its limit.
   double transient_s = 30.0;
+  /// The run has diverged (and should stop) when some pair is this far from
+  /// its desired distance, a vehicle is faster than max_speed_mps, or a state
+  /// is not finite. 30 m is three times the formation's side; the vehicles'
+  /// top speed is about 1.5 m/s.
+  double divergence_error_m = 30.0;
+  double max_speed_mps = 5.0;
 };
 
 class RunMetrics {
@@ -54,8 +60,19 @@ class RunMetrics {
   double min_obstacle_distance() const { return min_obstacle_; }
   double converged_time() const;
   int collisions() const { return collisions_; }
+  /// Why the run diverged ("" while it has not), and when.
+  const std::string& divergence() const { return divergence_; }
+  double divergence_time() const { return divergence_t_; }
 
  private:
+  void Diverge(double t, const std::string& why);
+  // Pair-distance error after the transient, outside shape changes, whether
+  // or not the formation ever converged (for comparing degraded runs).
+  double tail_sum_sq_ = 0.0, tail_max_ = 0.0;
+  long tail_n_ = 0;
+  std::string divergence_;
+  double divergence_t_ = -1.0;
+
   struct PairTrack {
     int i, j;
     double desired;  // nominal ‖δ_i − δ_j‖
