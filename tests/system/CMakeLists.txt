@@ -51,3 +51,8 @@ shoal_system_test(NAME two_runs_one_domain DOMAIN 110
                   TEST test_faults.Faults.test_two_runs_on_one_domain_do_not_mix)
 shoal_system_test(NAME killed_supervisor DOMAIN 111
                   TEST test_faults.Faults.test_a_killed_supervisor_leaves_no_process_behind)
+# The sweep's workers use domains base and base + 1.
+shoal_system_test(NAME sweep_small DOMAIN 112 TIMEOUT 600
+                  TEST test_sweep.Sweep.test_a_small_sweep_degrades_with_the_link_and_prediction_helps)
+shoal_system_test(NAME sweep_resume DOMAIN 114 TIMEOUT 600
+                  TEST test_sweep.Sweep.test_a_killed_sweep_continues_where_it_stopped)

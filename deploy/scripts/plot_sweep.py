@@ -1,0 +1,237 @@
+#!/usr/bin/python3
+"""Figures and a table from a sweep folder (deploy/sweep.py).
+
+    plot_sweep.py SWEEP_DIR [--tolerance-m 0.5]
+
+Reads SWEEP_DIR/results.csv and writes, in SWEEP_DIR:
+  sweep_pair_error.png    pair-distance error (RMS after the transient, mean
+                          over seeds) against camera delay and loss, one panel
+                          per burst kind and prediction mode; failed runs marked
+  sweep_min_distance.png  closest pair, same layout
+  sweep_boundary.png      the stability boundary: the largest delay tolerated
+                          at each loss (every seed ok and error below tolerance)
+  sweep_timeseries.png    pair distances over time, a clean run against the
+                          most degraded point of each prediction mode
+  sweep_table.md          the boundary as a markdown table
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def num(x: str) -> float:
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def load(results: Path) -> list[dict]:
+    with open(results, newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r.get("result")]
+    if not rows:
+        raise SystemExit(f"plot_sweep: {results} holds no finished point")
+    return rows
+
+
+def cell_stats(rows: list[dict], key: str):
+    """(prediction, burst) -> {(delay, loss): (mean of key over seeds, all ok?, runs)}.
+
+    A point without loss has no burst length: it appears in every burst panel.
+    """
+    bursts = sorted({num(r["burst_length"]) for r in rows if num(r["camera_loss"]) > 0}) or [0.0]
+    acc = defaultdict(lambda: defaultdict(list))
+    for r in rows:
+        loss = num(r["camera_loss"])
+        for b in (bursts if loss == 0 else [num(r["burst_length"])]):
+            acc[(r["prediction"], b)][(num(r["camera_delay_s"]), loss)].append(r)
+    out = {}
+    for panel_key, cells in acc.items():
+        panel = out.setdefault(panel_key, {})
+        for dl, rs in cells.items():
+            vals = [num(r[key]) for r in rs]
+            finite = [v for v in vals if math.isfinite(v)]
+            ok = all(r["result"] == "ok" for r in rs)
+            panel[dl] = (float(np.mean(finite)) if finite else math.nan, ok, len(rs))
+    return out
+
+
+def heatmaps(rows, key, label, path, cmap):
+    stats = cell_stats(rows, key)
+    modes = sorted({m for m, _ in stats})
+    bursts = sorted({b for _, b in stats})
+    delays = sorted({num(r["camera_delay_s"]) for r in rows})
+    losses = sorted({num(r["camera_loss"]) for r in rows})
+    fig, axes = plt.subplots(len(modes), len(bursts), figsize=(4.6 * len(bursts), 3.8 * len(modes)),
+                             squeeze=False)
+    finite = [v for p in stats.values() for v, _, _ in p.values() if math.isfinite(v)]
+    vmin, vmax = (min(finite), max(finite)) if finite else (0, 1)
+    for i, mode in enumerate(modes):
+        for j, burst in enumerate(bursts):
+            ax = axes[i][j]
+            grid = np.full((len(losses), len(delays)), np.nan)
+            panel = stats.get((mode, burst), {})
+            for (d, l), (v, ok, n) in panel.items():
+                grid[losses.index(l), delays.index(d)] = v
+            im = ax.imshow(grid, origin="lower", aspect="auto", cmap=cmap, vmin=vmin, vmax=vmax)
+            for (d, l), (v, ok, n) in panel.items():
+                text = "n/a" if not math.isfinite(v) else f"{v:.2f}"
+                if not ok:
+                    text += "\n✗"
+                dark = math.isfinite(v) and (v - vmin) / max(vmax - vmin, 1e-12) < 0.5
+                if cmap.endswith("_r"):
+                    dark = not dark
+                ax.text(delays.index(d), losses.index(l), text, ha="center", va="center",
+                        fontsize=8, color="white" if dark else "black")
+            ax.set_xticks(range(len(delays)), [f"{d * 1000:g}" for d in delays])
+            ax.set_yticks(range(len(losses)), [f"{l * 100:g}" for l in losses])
+            ax.set_xlabel("camera delay (ms)")
+            ax.set_ylabel("camera loss (%)")
+            kind = "independent losses" if burst == 0 else f"bursts of {burst:g} images"
+            ax.set_title(f"{mode.replace('_', ' ')}, {kind}", fontsize=10)
+            fig.colorbar(im, ax=ax, label=label)
+    fig.suptitle(f"{label}, mean over seeds\n✗: some seed failed (diverged or collided)",
+                 fontsize=11)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def boundary(rows, tolerance):
+    """(mode, burst) -> {loss: largest delay tolerated (nan: none)}."""
+    stats = cell_stats(rows, "pair_error_rms_m")
+    out = {}
+    for key, panel in stats.items():
+        per_loss = defaultdict(list)
+        for (d, l), (v, ok, n) in panel.items():
+            per_loss[l].append((d, ok and math.isfinite(v) and v <= tolerance))
+        res = {}
+        for l, cells in per_loss.items():
+            best = math.nan
+            for d, good in sorted(cells):
+                if not good:
+                    break
+                best = d
+            res[l] = best
+        out[key] = res
+    return out
+
+
+def plot_boundary(rows, tolerance, path):
+    b = boundary(rows, tolerance)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for (mode, burst), res in sorted(b.items()):
+        losses = sorted(res)
+        ax.plot([l * 100 for l in losses], [res[l] * 1000 if math.isfinite(res[l]) else -20
+                                            for l in losses],
+                marker="o", linestyle="-" if mode == "constant_velocity" else "--",
+                label=f"{mode.replace('_', ' ')}, " +
+                      ("independent" if burst == 0 else f"bursts {burst:g}"))
+    ax.axhline(0, color="grey", linewidth=0.5)
+    ax.set_xlabel("camera loss (%)")
+    ax.set_ylabel("largest tolerated camera delay (ms)\n(-20: not even 0 ms)")
+    ax.set_title(f"Stability boundary: every seed ok and pair error RMS ≤ {tolerance} m")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return b
+
+
+def pair_series(run: Path):
+    pos = defaultdict(dict)
+    with open(run / "telemetry.csv", newline="") as f:
+        for r in csv.DictReader(f):
+            pos[float(r["t_s"])][r["id"]] = (float(r["x"]), float(r["y"]))
+    ts = sorted(pos)
+    ids = sorted(pos[ts[0]])
+    pairs = [(a, b) for i, a in enumerate(ids) for b in ids[i + 1:]]
+    return ts, {p: [math.dist(pos[t][p[0]], pos[t][p[1]]) if p[0] in pos[t] and p[1] in pos[t]
+                    else math.nan for t in ts] for p in pairs}
+
+
+def plot_timeseries(rows, sweep: Path, path):
+    def pick(mode, worst):
+        cands = [r for r in rows if r["prediction"] == mode and r["seed"] == rows[0]["seed"]]
+        if not cands:
+            return None
+        key = (lambda r: (num(r["camera_delay_s"]), num(r["camera_loss"]), num(r["burst_length"])))
+        return max(cands, key=key) if worst else min(cands, key=key)
+    chosen = [("clean", pick("constant_velocity", False) or pick("hold", False))]
+    for mode in ("constant_velocity", "hold"):
+        r = pick(mode, True)
+        if r is not None:
+            chosen.append((mode.replace("_", " "), r))
+    fig, axes = plt.subplots(len(chosen), 1, figsize=(9, 2.8 * len(chosen)), sharex=True,
+                             squeeze=False)
+    for ax, (title, r) in zip(axes[:, 0], chosen):
+        run = sweep / "runs" / r["point"]
+        if not (run / "telemetry.csv").is_file():
+            ax.set_title(f"{title}: {r['point']} (no telemetry)")
+            continue
+        ts, series = pair_series(run)
+        for p, d in series.items():
+            ax.plot(ts, d, linewidth=1, label=f"{p[0]}–{p[1]}")
+        ax.set_ylabel("distance (m)")
+        ax.set_title(f"{title}: delay {num(r['camera_delay_s']) * 1000:g} ms, loss "
+                     f"{num(r['camera_loss']) * 100:g} %, burst {r['burst_length']}; {r['result']}",
+                     fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="upper right")
+    axes[-1][0].set_xlabel("time (s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def table(b, path):
+    losses = sorted({l for res in b.values() for l in res})
+    lines = ["| prediction | loss model | " + " | ".join(f"loss {l * 100:g} %" for l in losses) + " |",
+             "|---|---|" + "---|" * len(losses)]
+    for (mode, burst), res in sorted(b.items()):
+        cells = []
+        for l in losses:
+            v = res.get(l, math.nan)
+            cells.append("none" if not math.isfinite(v) else f"≥ {v * 1000:g} ms")
+        kind = "independent" if burst == 0 else f"bursts of {burst:g}"
+        lines.append(f"| {mode.replace('_', ' ')} | {kind} | " + " | ".join(cells) + " |")
+    path.write_text("\n".join(lines) + "\n")
+    return "\n".join(lines)
+
+
+def main(argv: list[str]) -> int:
+    p = argparse.ArgumentParser(prog="plot_sweep.py", description=__doc__.split("\n\n")[0])
+    p.add_argument("sweep", type=Path)
+    p.add_argument("--tolerance-m", type=float, default=0.5)
+    a = p.parse_args(argv)
+    results = a.sweep / "results.csv"
+    if not results.is_file():
+        print(f"plot_sweep: {results}: no such file", file=sys.stderr)
+        return 1
+    rows = load(results)
+    heatmaps(rows, "pair_error_rms_m", "pair error RMS (m)", a.sweep / "sweep_pair_error.png",
+             "viridis")
+    heatmaps(rows, "min_pair_distance_m", "closest pair (m)", a.sweep / "sweep_min_distance.png",
+             "viridis_r")
+    b = plot_boundary(rows, a.tolerance_m, a.sweep / "sweep_boundary.png")
+    plot_timeseries(rows, a.sweep, a.sweep / "sweep_timeseries.png")
+    print(table(b, a.sweep / "sweep_table.md"))
+    print(f"plot_sweep: figures in {a.sweep}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,264 @@
+#!/usr/bin/python3
+"""shoal-sweep: how much camera latency and loss the formation tolerates.
+
+Runs a grid of channel settings over a base scenario, each point a real
+multi-process lockstep run through the launcher (plant, one drone per vehicle,
+supervisor, on a DDS domain per worker), several in parallel. Every finished
+point is appended at once to <out>/results.csv (flushed and synced), so a
+killed sweep started again with the same --out continues where it stopped and
+loses no finished point. Figures: deploy/scripts/plot_sweep.py.
+
+The default grid: camera delay {0, 50, 100, 200, 500} ms x loss {0, 10, 30,
+50} % x burst {independent, mean 5 images} x neighbour prediction
+{constant_velocity, hold} x seeds {1, 2}: 160 runs of paper-formation-ca.
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures
+import csv
+import itertools
+import json
+import os
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+LAUNCHER = ROOT / "deploy" / "launch.py"
+PLOT = ROOT / "deploy" / "scripts" / "plot_sweep.py"
+DEFAULT_SCENARIO = ROOT / "deploy" / "scenarios" / "paper-formation-ca.yaml"
+# The launcher's automatic domains are 1-99 and the tests use 100-199.
+DOMAIN_BASE = 200
+
+COLUMNS = ["point", "camera_delay_s", "camera_loss", "burst_length", "prediction", "seed",
+           "result", "reason", "diverged_at_s", "converged_time_s", "pair_error_rms_m",
+           "pair_error_max_m", "formation_rms_m", "min_pair_distance_m", "collisions",
+           "misses", "sim_time_s", "wall_time_s"]
+
+
+def floats(text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers: {e}") from None
+
+
+def ints(text: str) -> list[int]:
+    try:
+        return [int(x) for x in text.split(",") if x.strip()]
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"expected comma-separated integers: {e}") from None
+
+
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog="shoal-sweep", description=__doc__.split("\n\n")[0])
+    p.add_argument("--scenario", type=Path, default=DEFAULT_SCENARIO, help="base scenario")
+    p.add_argument("--out", type=Path, default=Path("runs") / "sweep",
+                   help="sweep folder (results.csv, runs/, figures); reused to resume")
+    p.add_argument("--delays", type=floats, default=[0.0, 0.05, 0.1, 0.2, 0.5],
+                   help="camera delays (s), comma-separated")
+    p.add_argument("--losses", type=floats, default=[0.0, 0.1, 0.3, 0.5],
+                   help="camera loss rates in [0, 1), comma-separated")
+    p.add_argument("--bursts", type=floats, default=[0.0, 5.0],
+                   help="mean loss burst lengths in images (0: independent losses)")
+    p.add_argument("--predictions", default="constant_velocity,hold",
+                   help="neighbour prediction modes: constant_velocity, hold")
+    p.add_argument("--seeds", type=ints, default=[1, 2], help="seeds, comma-separated")
+    p.add_argument("--duration-s", type=float, help="override the scenario's duration")
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                   help="runs at once (default: the number of cores)")
+    p.add_argument("--bin-dir", type=Path, default=ROOT / "build" / "bin")
+    p.add_argument("--domain-base", type=int, default=DOMAIN_BASE,
+                   help=f"worker k runs on DDS domain base + k (default {DOMAIN_BASE})")
+    p.add_argument("--run-timeout-s", type=float, default=600.0, help="per run, wall clock")
+    p.add_argument("--no-plot", action="store_true", help="do not draw the figures")
+    a = p.parse_args(argv)
+    a.predictions = [x.strip() for x in a.predictions.split(",") if x.strip()]
+    for mode in a.predictions:
+        if mode not in ("constant_velocity", "hold"):
+            p.error(f"--predictions: unknown mode '{mode}' (constant_velocity, hold)")
+    for x in a.delays:
+        if not 0.0 <= x <= 60.0:
+            p.error(f"--delays: {x} is not within 0-60 s")
+    for x in a.losses:
+        if not 0.0 <= x < 1.0:
+            p.error(f"--losses: {x} is not within [0, 1)")
+    for b in a.bursts:
+        if b != 0.0 and b < 1.0:
+            p.error(f"--bursts: {b} must be 0 (independent) or at least 1")
+    if not 1 <= a.jobs <= 64:
+        p.error(f"--jobs {a.jobs}: must be within 1-64")
+    if not 0 <= a.domain_base <= 232 - a.jobs:
+        p.error(f"--domain-base {a.domain_base}: domains base..base+jobs-1 must be within 0-232")
+    if not a.scenario.is_file():
+        p.error(f"--scenario {a.scenario}: no such file")
+    if a.duration_s is not None and not a.duration_s > 0:
+        p.error(f"--duration-s {a.duration_s}: must be positive")
+    return a
+
+
+def point_id(delay: float, loss: float, burst: float, mode: str, seed: int) -> str:
+    return f"d{delay * 1000:g}ms-l{loss * 100:g}-b{burst:g}-{mode}-s{seed}"
+
+
+def grid(a: argparse.Namespace) -> list[dict]:
+    points = []
+    for delay, loss, burst, mode, seed in itertools.product(a.delays, a.losses, a.bursts,
+                                                            a.predictions, a.seeds):
+        if loss == 0.0 and burst != a.bursts[0]:
+            continue  # without loss the burst length means nothing: one point
+        if burst > 0 and loss > 0 and loss / (burst * (1 - loss)) > 1:
+            continue  # not a valid Gilbert-Elliott chain (bursts too short for the rate)
+        burst = burst if loss > 0 else 0.0
+        points.append({"point": point_id(delay, loss, burst, mode, seed), "camera_delay_s": delay,
+                       "camera_loss": loss, "burst_length": burst, "prediction": mode,
+                       "seed": seed})
+    return points
+
+
+def variant(base_text: str, p: dict, duration: float | None) -> str:
+    """The base scenario with this point's seed, channel and prediction."""
+    lines = []
+    for line in base_text.splitlines():
+        key = line.split(":", 1)[0].strip()
+        if key in ("seed", "channel", "onboard") and not line.startswith(" "):
+            continue
+        if key == "duration_s" and duration is not None and not line.startswith(" "):
+            continue
+        lines.append(line)
+    lines.append(f"seed: {p['seed']}")
+    if duration is not None:
+        lines.append(f"duration_s: {duration}")
+    lines.append(f"channel: {{camera: {{delay_s: {p['camera_delay_s']}, loss: {p['camera_loss']}, "
+                 f"burst_length: {p['burst_length']}}}}}")
+    lines.append(f"onboard: {{neighbour_prediction: {p['prediction']}}}")
+    return "\n".join(lines) + "\n"
+
+
+def done_points(results: Path) -> set[str]:
+    if not results.is_file():
+        return set()
+    with open(results, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return {r["point"] for r in rows if r.get("point") and r.get("result")}
+
+
+class Sweep:
+    def __init__(self, a: argparse.Namespace):
+        self.a = a
+        self.out = a.out.resolve()
+        self.results = self.out / "results.csv"
+        self.lock = threading.Lock()
+        self.free_domains = list(range(a.domain_base, a.domain_base + a.jobs))
+        self.done = 0
+        self.total = 0
+        self.t0 = time.monotonic()
+        self.failed_to_run = 0
+
+    def append(self, row: dict) -> None:
+        with self.lock:
+            new = not self.results.is_file() or self.results.stat().st_size == 0
+            with open(self.results, "a", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
+                if new:
+                    w.writeheader()
+                w.writerow(row)
+                f.flush()
+                os.fsync(f.fileno())
+            self.done += 1
+            elapsed = time.monotonic() - self.t0
+            eta = elapsed / self.done * (self.total - self.done)
+            tty = sys.stderr.isatty()
+            print(f"{chr(13) if tty else ''}[{self.done}/{self.total}] {row['point']}: "
+                  f"{row['result']}{' (' + row['reason'] + ')' if row['result'] != 'ok' else ''}"
+                  f" | {elapsed:.0f} s elapsed, about {eta:.0f} s left{chr(27) + '[K' if tty else ''}",
+                  end="" if tty else "\n", file=sys.stderr, flush=True)
+
+    def run_point(self, p: dict, base_text: str) -> None:
+        with self.lock:
+            domain = self.free_domains.pop()
+        try:
+            scen = self.out / "scenarios" / f"{p['point']}.yaml"
+            scen.write_text(variant(base_text, p, self.a.duration_s))
+            run = self.out / "runs" / p["point"]
+            r = subprocess.run(
+                [sys.executable, str(LAUNCHER), str(scen), "--out", str(run), "--domain",
+                 str(domain), "--bin-dir", str(self.a.bin_dir), "--no-plot", "--quiet",
+                 "--clock", "lockstep"],
+                capture_output=True, text=True, timeout=self.a.run_timeout_s, check=False)
+            row = dict(p)
+            try:
+                s = json.loads((run / "summary.json").read_text())
+            except (OSError, ValueError):
+                # The run did not get as far as a summary: not a result, so not
+                # recorded; a later sweep tries it again.
+                with self.lock:
+                    self.failed_to_run += 1
+                tail = (r.stderr or r.stdout).strip().splitlines()[-1:] or ["no output"]
+                print(f"\nshoal-sweep: {p['point']}: no summary (exit {r.returncode}): "
+                      f"{tail[0]}", file=sys.stderr, flush=True)
+                return
+            for k in COLUMNS:
+                if k in s and k not in row:
+                    row[k] = s[k]
+            row["diverged_at_s"] = s["diverged"]["time_s"] if s.get("diverged") else ""
+            row["result"] = s.get("result", "failed")
+            row["reason"] = s.get("reason", "")
+            self.append(row)
+        except subprocess.TimeoutExpired:
+            with self.lock:
+                self.failed_to_run += 1
+            print(f"\nshoal-sweep: {p['point']}: still running after {self.a.run_timeout_s} s, "
+                  f"given up (not recorded)", file=sys.stderr, flush=True)
+        finally:
+            with self.lock:
+                self.free_domains.append(domain)
+
+    def run(self) -> int:
+        a = self.a
+        for name in ("shoal-plant", "shoal-drone", "shoal-supervisor"):
+            if not (a.bin_dir / name).is_file():
+                print(f"shoal-sweep: {name} not found in {a.bin_dir} (build first)",
+                      file=sys.stderr)
+                return 1
+        (self.out / "scenarios").mkdir(parents=True, exist_ok=True)
+        (self.out / "runs").mkdir(parents=True, exist_ok=True)
+        points = grid(a)
+        finished = done_points(self.results)
+        todo = [p for p in points if p["point"] not in finished]
+        self.total = len(todo)
+        print(f"shoal-sweep: {len(points)} points, {len(points) - len(todo)} already in "
+              f"{self.results}, {len(todo)} to run, {a.jobs} at a time", file=sys.stderr)
+        base_text = a.scenario.read_text()
+        with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as pool:
+            futures = [pool.submit(self.run_point, p, base_text) for p in todo]
+            try:
+                for f in concurrent.futures.as_completed(futures):
+                    f.result()
+            except KeyboardInterrupt:
+                for f in futures:
+                    f.cancel()
+                print("\nshoal-sweep: interrupted; finished points are in "
+                      f"{self.results}, run again to continue", file=sys.stderr)
+                return 130
+        wall = time.monotonic() - self.t0
+        print(f"\nshoal-sweep: {self.done} runs in {wall:.0f} s; results {self.results}",
+              file=sys.stderr)
+        if not a.no_plot and self.results.is_file():
+            r = subprocess.run([sys.executable, str(PLOT), str(self.out)], check=False)
+            if r.returncode != 0:
+                print("shoal-sweep: the figures failed", file=sys.stderr)
+                return 1
+        return 1 if self.failed_to_run else 0
+
+
+def main(argv: list[str]) -> int:
+    return Sweep(parse_args(argv)).run()
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,90 @@
+"""The latency/dropout sweep: real multi-process runs, resumable, and what it shows."""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from shoal_system import SOURCE, ShoalTestCase
+
+SWEEP = SOURCE / "deploy" / "sweep.py"
+GRID = ["--delays", "0,0.2", "--losses", "0,0.3", "--bursts", "5", "--seeds", "1",
+        "--predictions", "constant_velocity,hold", "--duration-s", "120", "--jobs", "2"]
+POINTS = 8
+
+
+def rows_of(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+class Sweep(ShoalTestCase):
+    def sweep(self, out, *extra, timeout=600):
+        return subprocess.run(
+            [sys.executable, str(SWEEP), "--out", str(out), "--bin-dir", str(self.bin),
+             "--domain-base", str(self.domain), *GRID, *extra],
+            env=self.env, capture_output=True, text=True, timeout=timeout, check=False)
+
+    def test_a_small_sweep_degrades_with_the_link_and_prediction_helps(self) -> None:
+        out = self.out / "sweep"
+        r = self.sweep(out)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        rows = {(float(x["camera_delay_s"]), float(x["camera_loss"]), x["prediction"]): x
+                for x in rows_of(out / "results.csv")}
+        self.assertEqual(len(rows), POINTS)
+        for key, x in rows.items():
+            self.assertIn(x["result"], ("ok", "failed"), key)
+            self.assertTrue(math.isfinite(float(x["pair_error_rms_m"])), key)
+            self.assertTrue(math.isfinite(float(x["min_pair_distance_m"])), key)
+        err = {k: float(x["pair_error_rms_m"]) for k, x in rows.items()}
+        clean = err[(0.0, 0.0, "constant_velocity")]
+        # The clean run is better than 30 % burst loss with 200 ms delay ...
+        self.assertLess(clean, err[(0.2, 0.3, "hold")])
+        # ... each impairment alone hurts the naive hold ...
+        self.assertLess(err[(0.0, 0.0, "hold")], err[(0.2, 0.0, "hold")])
+        self.assertLess(err[(0.0, 0.0, "hold")], err[(0.0, 0.3, "hold")])
+        # ... and predicting the neighbours forward removes most of the damage.
+        self.assertLess(2.0 * err[(0.2, 0.3, "constant_velocity")], err[(0.2, 0.3, "hold")])
+        self.assertLess(err[(0.2, 0.3, "constant_velocity")], clean + 0.05)
+        for fig in ("sweep_pair_error.png", "sweep_min_distance.png", "sweep_boundary.png",
+                    "sweep_timeseries.png", "sweep_table.md"):
+            self.assertGreater((out / fig).stat().st_size, 100, fig)
+        # Started again, it finds everything done and runs nothing.
+        again = self.sweep(out, "--no-plot")
+        self.assertEqual(again.returncode, 0, again.stderr)
+        self.assertIn(f"{POINTS} already in", again.stderr)
+        self.assertEqual(len(rows_of(out / "results.csv")), POINTS)
+
+    def test_a_killed_sweep_continues_where_it_stopped(self) -> None:
+        out = self.out / "sweep"
+        p = subprocess.Popen(
+            [sys.executable, str(SWEEP), "--out", str(out), "--bin-dir", str(self.bin),
+             "--domain-base", str(self.domain), *GRID, "--no-plot"],
+            env=self.env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            start_new_session=True)
+        self.procs.append(p)
+        results = out / "results.csv"
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            if results.is_file() and len(rows_of(results)) >= 2:
+                break
+            time.sleep(0.1)
+        # Kill the whole sweep (launchers and their processes) mid-run.
+        os.killpg(p.pid, signal.SIGKILL)
+        p.wait()
+        first = rows_of(results)
+        self.assertGreaterEqual(len(first), 2)
+        self.assertLess(len(first), POINTS, "the sweep finished before it could be killed")
+        time.sleep(1.0)  # the killed processes' DDS participants time out of discovery
+        r = self.sweep(out, "--no-plot")
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn(f"{len(first)} already in", r.stderr)
+        final = rows_of(results)
+        self.assertEqual(len(final), POINTS)
+        self.assertEqual(len({x["point"] for x in final}), POINTS, "a point was recorded twice")
+        self.assertEqual(final[: len(first)], first, "a finished point was lost or changed")
