@@ -71,3 +71,46 @@ TEST_CASE("never converged reports null", "[metrics]") {
   CHECK(m.converged_time() < 0);
   CHECK(m.Summary(1.0)["converged_time_s"].is_null());
 }
+
+TEST_CASE("divergence: detected once, with the reason, and the numbers of before kept",
+          "[metrics][divergence]") {
+  SECTION("a pair far off its distance") {
+    RunMetrics m(Pair());
+    m.Add(0.0, At(10.0));
+    m.Add(0.1, At(35.0));  // 25 m off: not yet
+    CHECK(m.divergence().empty());
+    m.Add(0.2, At(45.0));  // 35 m off
+    CHECK_THAT(m.divergence(), Catch::Contains("35.0 m off"));
+    CHECK(m.divergence_time() == Approx(0.2));
+    m.Add(0.3, At(80.0));
+    CHECK(m.divergence_time() == Approx(0.2));  // the first time stays
+    const auto s = m.Summary(1.0);
+    REQUIRE(s["diverged"].is_object());
+    CHECK(s["diverged"]["time_s"].get<double>() == Approx(0.2));
+  }
+  SECTION("a state that is not finite never reaches the numbers") {
+    RunMetrics m(Pair());
+    m.Add(0.0, At(10.0));
+    auto x = At(10.0);
+    x[1].eta[0] = std::nan("");
+    m.Add(0.1, x);
+    CHECK_THAT(m.divergence(), Catch::Contains("vehicle 2 state is not finite"));
+    const auto s = m.Summary(1.0);
+    CHECK(s["min_pair_distance_m"].get<double>() == Approx(10.0));
+    CHECK(s.dump().find("nan") == std::string::npos);
+    CHECK(s.dump().find("null") != std::string::npos);  // only nulls where nothing is known
+  }
+  SECTION("a vehicle faster than any BlueROV") {
+    RunMetrics m(Pair());
+    auto x = At(10.0);
+    x[0].nu = Vector3d(6.0, 0.0, 0.0);
+    m.Add(0.0, x);
+    CHECK_THAT(m.divergence(), Catch::Contains("vehicle 1 at 6.0 m/s"));
+  }
+  SECTION("a healthy run does not diverge") {
+    RunMetrics m(Pair());
+    for (int k = 0; k < 100; ++k) m.Add(0.1 * k, At(10.0 + 0.01 * k));
+    CHECK(m.divergence().empty());
+    CHECK(m.Summary(1.0)["diverged"].is_null());
+  }
+}
