@@ -138,6 +138,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--dds-config", type=Path,
                    help="Cyclone DDS XML configuration (default: $CYCLONEDDS_URI if set, "
                         "else deploy/cyclonedds-loopback.xml)")
+    p.add_argument("--xmit-loss", type=float, metavar="PERCENT",
+                   help="drop this share of every outgoing DDS packet, in every process "
+                        "(Cyclone's Internal/Test/XmitLossiness): a really lossy transport")
     p.add_argument("--log-level", default="info",
                    choices=["trace", "debug", "info", "warn", "error", "critical", "off"])
     p.add_argument("--ready-timeout-s", type=float, default=30.0,
@@ -154,6 +157,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         p.error(f"--rate {a.rate}: must be within 0.01-1000")
     if not a.scenario.is_file():
         p.error(f"scenario {a.scenario}: no such file")
+    if a.xmit_loss is not None and not 0.0 <= a.xmit_loss <= 100.0:
+        p.error(f"--xmit-loss {a.xmit_loss}: must be within 0-100 %")
     if a.dds_config is not None and not a.dds_config.is_file():
         p.error(f"--dds-config {a.dds_config}: no such file")
     return a
@@ -234,6 +239,18 @@ class Launcher:
             env["CYCLONEDDS_URI"] = f"file://{a.dds_config.resolve()}"
         elif not env.get("CYCLONEDDS_URI"):
             env["CYCLONEDDS_URI"] = f"file://{DEFAULT_DDS_CONFIG}"
+        if a.xmit_loss is not None:
+            # Cyclone reads a list of configurations from CYCLONEDDS_URI; this
+            # one adds the packet loss to whatever the first one says.
+            lossy = logs / "cyclonedds-xmit-loss.xml"
+            permille = round(a.xmit_loss * 10)
+            lossy.write_text(
+                '<CycloneDDS xmlns="https://cdds.io/config"><Domain id="any"><Internal><Test>'
+                f'<XmitLossiness>{permille}</XmitLossiness></Test></Internal></Domain>'
+                '</CycloneDDS>\n')
+            env["CYCLONEDDS_URI"] = env["CYCLONEDDS_URI"] + f",file://{lossy}"
+            print(f"shoal-launch: every process drops {permille} per mille of its outgoing "
+                  f"DDS packets", file=sys.stderr, flush=True)
         print(f"shoal-launch: {scenario.name}: plant, {len(ids)} drones, supervisor on DDS "
               f"domain {domain}; logs in {logs}", file=sys.stderr, flush=True)
 

@@ -401,10 +401,23 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   s["domain"] = opt_.domain;
   s["telemetry_gaps"] = telemetry_gaps_;
   s["truth_gaps"] = truth_gaps_;
+  std::uint64_t used = 0;
   for (auto& d : s["drones"]) {
     const InputCounts& counts = inputs_[static_cast<size_t>(index_of_.at(d["id"].get<int>()))];
     d["measurements"] = counts.measurements;
     d["foreign_measurements"] = counts.foreign;
+    used += counts.measurements;
+  }
+  // What the transport delivered, as the application saw it: measurements a
+  // drone acted on, and commands that reached the plant in time for their step.
+  const auto steps = s["steps"].get<std::uint64_t>();
+  const double expected = static_cast<double>(steps) * static_cast<double>(scenario_.vehicles.size());
+  if (expected > 0 && plant_) {
+    s["delivery"] = {{"measurements_used_fraction", static_cast<double>(used) / expected},
+                     {"commands_in_time_fraction",
+                      std::max(0.0, 1.0 - static_cast<double>(plant_->misses) / expected)}};
+  } else {
+    s["delivery"] = nullptr;
   }
   if (plant_) {
     s["misses"] = plant_->misses;

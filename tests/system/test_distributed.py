@@ -110,6 +110,30 @@ class Realtime(ShoalTestCase, MissionOutcomes):
               f"{s['misses']} missed the half-period window")
 
 
+class LossyTransport(ShoalTestCase):
+    """A really lossy transport (Cyclone's XmitLossiness) in the realtime clock."""
+
+    def test_ten_percent_packet_loss_is_measured_and_tolerated(self) -> None:
+        short = scenario_variant(FORMATION, self.out / "short.yaml", {"duration_s:": "duration_s: 60"})
+        runs = {}
+        for loss in (0, 10):
+            r = self.launch(short, self.out / f"loss{loss}", "--clock", "realtime", "--rate", "2",
+                            "--xmit-loss", str(loss), timeout=120)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            runs[loss] = summary(self.out / f"loss{loss}")
+        clean, lossy = runs[0]["delivery"], runs[10]["delivery"]
+        print(f"\nxmit loss 0 %: measurements used {clean['measurements_used_fraction']:.4f}, "
+              f"commands in time {clean['commands_in_time_fraction']:.4f}; 10 %: "
+              f"{lossy['measurements_used_fraction']:.4f}, {lossy['commands_in_time_fraction']:.4f}")
+        # Reliable streams repair almost every loss, but late: commands miss
+        # their step's window far more often.
+        self.assertGreater(lossy["measurements_used_fraction"], 0.95)
+        self.assertLess(lossy["commands_in_time_fraction"], clean["commands_in_time_fraction"])
+        # The formation does not care: a late command is held for one step.
+        self.assertLess(abs(runs[10]["pair_error_rms_m"] - runs[0]["pair_error_rms_m"]), 0.05)
+        self.assertEqual(runs[10]["collisions"], 0)
+
+
 class Isolation(ShoalTestCase):
     def test_a_drone_receives_only_its_own_measurements(self) -> None:
         # Listens from before the first process until the last one is gone.
