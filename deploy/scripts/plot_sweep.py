@@ -64,7 +64,8 @@ def cell_stats(rows: list[dict], key: str):
             vals = [num(r[key]) for r in rs]
             finite = [v for v in vals if math.isfinite(v)]
             ok = all(r["result"] == "ok" for r in rs)
-            panel[dl] = (float(np.mean(finite)) if finite else math.nan, ok, len(rs))
+            panel[dl] = (float(np.mean(finite)) if finite else math.nan, ok, len(rs),
+                         float(np.std(finite)) if len(finite) > 1 else 0.0)
     return out
 
 
@@ -76,18 +77,20 @@ def heatmaps(rows, key, label, path, cmap):
     losses = sorted({num(r["camera_loss"]) for r in rows})
     fig, axes = plt.subplots(len(modes), len(bursts), figsize=(4.6 * len(bursts), 3.8 * len(modes)),
                              squeeze=False)
-    finite = [v for p in stats.values() for v, _, _ in p.values() if math.isfinite(v)]
+    finite = [v for p in stats.values() for v, *_ in p.values() if math.isfinite(v)]
     vmin, vmax = (min(finite), max(finite)) if finite else (0, 1)
     for i, mode in enumerate(modes):
         for j, burst in enumerate(bursts):
             ax = axes[i][j]
             grid = np.full((len(losses), len(delays)), np.nan)
             panel = stats.get((mode, burst), {})
-            for (d, l), (v, ok, n) in panel.items():
+            for (d, l), (v, *_) in panel.items():
                 grid[losses.index(l), delays.index(d)] = v
             im = ax.imshow(grid, origin="lower", aspect="auto", cmap=cmap, vmin=vmin, vmax=vmax)
-            for (d, l), (v, ok, n) in panel.items():
+            for (d, l), (v, ok, n, sd) in panel.items():
                 text = "n/a" if not math.isfinite(v) else f"{v:.2f}"
+                if n > 1 and math.isfinite(v):
+                    text += f"\n±{sd:.2f}"
                 if not ok:
                     text += "\n✗"
                 dark = math.isfinite(v) and (v - vmin) / max(vmax - vmin, 1e-12) < 0.5
@@ -102,7 +105,7 @@ def heatmaps(rows, key, label, path, cmap):
             kind = "independent losses" if burst == 0 else f"bursts of {burst:g} images"
             ax.set_title(f"{mode.replace('_', ' ')}, {kind}", fontsize=10)
             fig.colorbar(im, ax=ax, label=label)
-    fig.suptitle(f"{label}, mean over seeds\n✗: some seed failed (diverged or collided)",
+    fig.suptitle(f"{label}, mean ± spread (std) over seeds\n✗: some seed failed (diverged or collided)",
                  fontsize=11)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -115,7 +118,7 @@ def boundary(rows, tolerance):
     out = {}
     for key, panel in stats.items():
         per_loss = defaultdict(list)
-        for (d, l), (v, ok, n) in panel.items():
+        for (d, l), (v, ok, *_) in panel.items():
             per_loss[l].append((d, ok and math.isfinite(v) and v <= tolerance))
         res = {}
         for l, cells in per_loss.items():

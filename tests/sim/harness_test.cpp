@@ -192,3 +192,19 @@ TEST_CASE("the in-process run is deterministic", "[harness]") {
   for (size_t i = 0; i < c.p.back().size(); ++i) differs = differs || c.p.back()[i] != a.p.back()[i];
   CHECK(differs);
 }
+
+TEST_CASE("a run that blows up ends early, says so, and writes no NaN", "[harness][divergence]") {
+  // Camera images 3 s late with half of them lost in bursts, kept for 5 s:
+  // even the predicted neighbours are too stale and the formation falls apart.
+  Scenario sc = Load("paper-formation-ca");
+  sc.channel.camera.delay_s = 3.0;
+  sc.channel.camera.loss = {0.5, 5.0};
+  sc.onboard.max_observation_age_s = 5.0;
+  const HarnessResult r = RunHarness(sc, {});
+  const nlohmann::json& s = r.summary;
+  REQUIRE(s["diverged"].is_object());
+  CHECK_THAT(s["diverged"]["reason"].get<std::string>(), Catch::Contains("off its desired distance"));
+  CHECK(s["sim_time_s"].get<double>() < sc.duration_s - 1.0);
+  CHECK(s["sim_time_s"].get<double>() == Approx(s["diverged"]["time_s"].get<double>()));
+  CHECK(s.dump().find("nan") == std::string::npos);
+}
