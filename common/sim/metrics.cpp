@@ -55,6 +55,7 @@ void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
 
   size_t p = 0;
   double max_err = 0.0, sum_sq = 0.0;
+  long judged = 0;  // pairs whose both drones report
   for (size_t a = 0; a < x.size(); ++a) {
     for (size_t b = a + 1; b < x.size(); ++b, ++p) {
       PairTrack& pt = pairs_[p];
@@ -68,9 +69,14 @@ void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
       const bool col = d < opt_.collision_distance_m;
       if (col && !pt.in_collision) ++collisions_;
       pt.in_collision = col;
-      const double err = d - pt.desired * scale;
-      max_err = std::max(max_err, std::abs(err));
-      sum_sq += err * err;
+      // The formation is judged on the drones that still report: a dead or
+      // lost drone drifts off, which is a miss (or a failsafe), not divergence.
+      if (x[a].valid && x[b].valid) {
+        const double err = d - pt.desired * scale;
+        max_err = std::max(max_err, std::abs(err));
+        sum_sq += err * err;
+        ++judged;
+      }
       for (const PassageSpec& ps : s_.passages) {
         if (InsidePassage(ps, x[a].eta.head<2>()) && InsidePassage(ps, x[b].eta.head<2>())) {
           pt.passage_min = std::min(pt.passage_min, d);
@@ -83,12 +89,12 @@ void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
     Diverge(t, fmt::format("a pair is {:.1f} m off its desired distance (limit {:.0f} m)", max_err,
                            opt_.divergence_error_m));
   }
-  if (steady && t >= opt_.transient_s && !pairs_.empty()) {
+  if (steady && t >= opt_.transient_s && judged > 0) {
     tail_sum_sq_ += sum_sq;
-    tail_n_ += static_cast<long>(pairs_.size());
+    tail_n_ += judged;
     tail_max_ = std::max(tail_max_, max_err);
   }
-  if (steady) {
+  if (steady && judged > 0) {
     any_steady_sample_ = true;
     if (max_err > opt_.convergence_tolerance_m) {
       last_violation_t_ = t;
@@ -96,7 +102,7 @@ void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
     } else if (good_since_t_ < 0.0) {
       good_since_t_ = t;
     }
-    if (!pairs_.empty()) steady_errors_.emplace_back(t, sum_sq / static_cast<double>(pairs_.size()));
+    if (judged > 0) steady_errors_.emplace_back(t, sum_sq / static_cast<double>(judged));
   }
 
   for (size_t k = 0; k < x.size(); ++k) {
