@@ -10,7 +10,8 @@ loses no finished point. Figures: deploy/scripts/plot_sweep.py.
 
 The default grid: camera delay {0, 50, 100, 200, 500} ms x loss {0, 10, 30,
 50} % x burst {independent, mean 5 images} x neighbour prediction
-{constant_velocity, hold} x seeds {1, 2}: 160 runs of paper-formation-ca.
+{constant_velocity, hold} x seeds {1, 2}: 140 runs of paper-formation-ca
+(without loss the burst length is moot, so those points run once).
 """
 
 from __future__ import annotations
@@ -18,9 +19,13 @@ from __future__ import annotations
 import argparse
 import concurrent.futures
 import csv
+import ctypes
+import hashlib
 import itertools
 import json
 import os
+import shutil
+import signal
 import subprocess
 import sys
 import threading
@@ -38,6 +43,11 @@ COLUMNS = ["point", "camera_delay_s", "camera_loss", "burst_length", "prediction
            "result", "reason", "diverged_at_s", "converged_time_s", "pair_error_rms_m",
            "pair_error_max_m", "formation_rms_m", "min_pair_distance_m", "collisions",
            "misses", "sim_time_s", "wall_time_s"]
+
+
+def _stop_with_parent() -> None:
+    """preexec_fn: a launcher gets SIGTERM (and stops its processes) when the sweep dies."""
+    ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM, 0, 0, 0)  # PR_SET_PDEATHSIG
 
 
 def floats(text: str) -> list[float]:
@@ -69,8 +79,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                    help="neighbour prediction modes: constant_velocity, hold")
     p.add_argument("--seeds", type=ints, default=[1, 2], help="seeds, comma-separated")
     p.add_argument("--duration-s", type=float, help="override the scenario's duration")
-    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
-                   help="runs at once (default: the number of cores)")
+    p.add_argument("--jobs", type=int, default=min(os.cpu_count() or 1, 32),
+                   help="runs at once (default: the number of cores, at most 32)")
     p.add_argument("--bin-dir", type=Path, default=ROOT / "build" / "bin")
     p.add_argument("--domain-base", type=int, default=DOMAIN_BASE,
                    help=f"worker k runs on DDS domain base + k (default {DOMAIN_BASE})")
@@ -121,9 +131,20 @@ def grid(a: argparse.Namespace) -> list[dict]:
 
 
 def variant(base_text: str, p: dict, duration: float | None) -> str:
-    """The base scenario with this point's seed, channel and prediction."""
+    """The base scenario with this point's seed, channel and prediction.
+
+    Top-level seed, duration_s, channel and onboard keys of the base are
+    replaced; they must be one-line (flow style) entries.
+    """
     lines = []
-    for line in base_text.splitlines():
+    src = base_text.splitlines()
+    for k, line in enumerate(src):
+        key = line.split(":", 1)[0].strip()
+        if key in ("seed", "duration_s", "channel", "onboard") and not line.startswith(" ") \
+                and line.split(":", 1)[1].split("#")[0].strip() == "":
+            raise SystemExit(f"shoal-sweep: the base scenario's '{key}' (line {k + 1}) is a "
+                             f"block; write it on one line (flow style) to sweep over it")
+    for line in src:
         key = line.split(":", 1)[0].strip()
         if key in ("seed", "channel", "onboard") and not line.startswith(" "):
             continue
@@ -144,7 +165,7 @@ def done_points(results: Path) -> set[str]:
         return set()
     with open(results, newline="") as f:
         rows = list(csv.DictReader(f))
-    return {r["point"] for r in rows if r.get("point") and r.get("result")}
+    return {r["point"] for r in rows if r.get("point") and r.get("result") in ("ok", "failed")}
 
 
 class Sweep:
@@ -185,11 +206,13 @@ class Sweep:
             scen = self.out / "scenarios" / f"{p['point']}.yaml"
             scen.write_text(variant(base_text, p, self.a.duration_s))
             run = self.out / "runs" / p["point"]
+            shutil.rmtree(run, ignore_errors=True)  # never read an earlier attempt's summary
             r = subprocess.run(
                 [sys.executable, str(LAUNCHER), str(scen), "--out", str(run), "--domain",
                  str(domain), "--bin-dir", str(self.a.bin_dir), "--no-plot", "--quiet",
                  "--clock", "lockstep"],
-                capture_output=True, text=True, timeout=self.a.run_timeout_s, check=False)
+                capture_output=True, text=True, timeout=self.a.run_timeout_s, check=False,
+                preexec_fn=_stop_with_parent)
             row = dict(p)
             try:
                 s = json.loads((run / "summary.json").read_text())
@@ -208,6 +231,19 @@ class Sweep:
             row["diverged_at_s"] = s["diverged"]["time_s"] if s.get("diverged") else ""
             row["result"] = s.get("result", "failed")
             row["reason"] = s.get("reason", "")
+            # Only outcomes of the flight are results: completed (ok, or failed
+            # by a collision) or diverged. A run interrupted, or failed for a
+            # reason of the machine (not ready, a plant error, a lockstep miss
+            # under load), is not recorded and a later sweep runs it again.
+            outcome = (row["result"] == "ok" or s.get("diverged") is not None or
+                       (row["result"] == "failed" and s.get("collisions", 0) > 0 and
+                        s.get("misses", 0) == 0 and s.get("reason", "").endswith("collision(s)")))
+            if s.get("run_id") is None or not outcome:
+                with self.lock:
+                    self.failed_to_run += 1
+                print(f"\nshoal-sweep: {p['point']}: {row['result']} ({row['reason']}): not a "
+                      f"result, not recorded", file=sys.stderr, flush=True)
+                return
             self.append(row)
         except subprocess.TimeoutExpired:
             with self.lock:
@@ -228,6 +264,21 @@ class Sweep:
         (self.out / "scenarios").mkdir(parents=True, exist_ok=True)
         (self.out / "runs").mkdir(parents=True, exist_ok=True)
         points = grid(a)
+        # The results only mean something for one base scenario and duration:
+        # refuse to resume a sweep folder made with others.
+        manifest = self.out / "sweep.json"
+        settings = {"scenario_sha256": hashlib.sha256(a.scenario.read_bytes()).hexdigest(),
+                    "scenario": str(a.scenario), "duration_s": a.duration_s}
+        if manifest.is_file():
+            old = json.loads(manifest.read_text())
+            if {k: old.get(k) for k in ("scenario_sha256", "duration_s")} != \
+                    {k: settings[k] for k in ("scenario_sha256", "duration_s")}:
+                print(f"shoal-sweep: {self.out} holds a sweep of another scenario or duration "
+                      f"({old.get('scenario')}, duration {old.get('duration_s')}); use another "
+                      f"--out", file=sys.stderr)
+                return 2
+        else:
+            manifest.write_text(json.dumps(settings, indent=2) + "\n")
         finished = done_points(self.results)
         todo = [p for p in points if p["point"] not in finished]
         self.total = len(todo)

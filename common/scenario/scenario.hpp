@@ -81,8 +81,9 @@ struct SensorSpec {
 /// neighbour observations (camera; its update rate is rates.camera_hz), the
 /// drone's own-state sensors (compass, DVL/IMU) — a separate, explicit setting
 /// because the control law tolerates far less delay there (DESIGN.md,
-/// "Rates") — and the acoustic messages between drones. All transparent by
-/// default.
+/// "Rates") — and the acoustic messages between drones. The links are
+/// transparent by default; acoustic messages always take their propagation
+/// time at the speed of sound.
 struct ChannelSpec {
   channel::LinkSpec camera;     ///< per observer and neighbour
   channel::LinkSpec own_state;  ///< per drone

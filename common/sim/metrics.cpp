@@ -34,6 +34,7 @@ void RunMetrics::Diverge(double t, const std::string& why) {
 }
 
 void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
+  if (!divergence_.empty()) return;  // the run ended there; keep the numbers of before
   t_last_ = t;
   ++steps_;
   for (const DroneSample& d : x) {
@@ -44,7 +45,7 @@ void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
                              d.nu.head<2>().norm(), opt_.max_speed_mps));
     }
   }
-  if (!divergence_.empty()) return;  // keep the numbers of before
+  if (!divergence_.empty()) return;  // a non-finite state never reaches the numbers
   const int leader = s_.LeaderId();
   double scale = last_scale_;
   for (const DroneSample& d : x)

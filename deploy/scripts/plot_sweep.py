@@ -64,8 +64,11 @@ def cell_stats(rows: list[dict], key: str):
             vals = [num(r[key]) for r in rs]
             finite = [v for v in vals if math.isfinite(v)]
             ok = all(r["result"] == "ok" for r in rs)
+            # ok for the boundary: every seed completed and stayed finite
+            ok = ok and len(finite) == len(vals)
             panel[dl] = (float(np.mean(finite)) if finite else math.nan, ok, len(rs),
-                         float(np.std(finite)) if len(finite) > 1 else 0.0)
+                         float(np.std(finite)) if len(finite) > 1 else 0.0,
+                         max(finite) if finite else math.nan)
     return out
 
 
@@ -87,7 +90,7 @@ def heatmaps(rows, key, label, path, cmap):
             for (d, l), (v, *_) in panel.items():
                 grid[losses.index(l), delays.index(d)] = v
             im = ax.imshow(grid, origin="lower", aspect="auto", cmap=cmap, vmin=vmin, vmax=vmax)
-            for (d, l), (v, ok, n, sd) in panel.items():
+            for (d, l), (v, ok, n, sd, _) in panel.items():
                 text = "n/a" if not math.isfinite(v) else f"{v:.2f}"
                 if n > 1 and math.isfinite(v):
                     text += f"\n±{sd:.2f}"
@@ -115,16 +118,17 @@ def heatmaps(rows, key, label, path, cmap):
 def boundary(rows, tolerance):
     """(mode, burst) -> {loss: largest delay tolerated (nan: none)}."""
     stats = cell_stats(rows, "pair_error_rms_m")
+    delays = sorted({num(r["camera_delay_s"]) for r in rows})
     out = {}
     for key, panel in stats.items():
-        per_loss = defaultdict(list)
-        for (d, l), (v, ok, *_) in panel.items():
-            per_loss[l].append((d, ok and math.isfinite(v) and v <= tolerance))
         res = {}
-        for l, cells in per_loss.items():
+        for l in sorted({l for _, l in panel}):
             best = math.nan
-            for d, good in sorted(cells):
-                if not good:
+            for d in delays:
+                cell = panel.get((d, l))
+                # Tolerated: every seed ok with its own RMS within tolerance. A
+                # cell not (yet) run ends the search: the boundary is not overstated.
+                if cell is None or not cell[1] or not cell[4] <= tolerance:
                     break
                 best = d
             res[l] = best

@@ -55,6 +55,6 @@ shoal_system_test(NAME killed_supervisor DOMAIN 111
 shoal_system_test(NAME sweep_small DOMAIN 112 TIMEOUT 600
                   TEST test_sweep.Sweep.test_a_small_sweep_degrades_with_the_link_and_prediction_helps)
 shoal_system_test(NAME sweep_resume DOMAIN 114 TIMEOUT 600
-                  TEST test_sweep.Sweep.test_a_killed_sweep_continues_where_it_stopped)
+                  TEST test_sweep.Sweep.test_an_interrupted_sweep_continues_where_it_stopped)
 shoal_system_test(NAME lossy_transport DOMAIN 116 TIMEOUT 300 SERIAL
                   TEST test_distributed.LossyTransport.test_ten_percent_packet_loss_is_measured_and_tolerated)

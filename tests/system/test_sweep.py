@@ -60,7 +60,7 @@ class Sweep(ShoalTestCase):
         self.assertIn(f"{POINTS} already in", again.stderr)
         self.assertEqual(len(rows_of(out / "results.csv")), POINTS)
 
-    def test_a_killed_sweep_continues_where_it_stopped(self) -> None:
+    def test_an_interrupted_sweep_continues_where_it_stopped(self) -> None:
         out = self.out / "sweep"
         p = subprocess.Popen(
             [sys.executable, str(SWEEP), "--out", str(out), "--bin-dir", str(self.bin),
@@ -74,13 +74,15 @@ class Sweep(ShoalTestCase):
             if results.is_file() and len(rows_of(results)) >= 2:
                 break
             time.sleep(0.1)
-        # Kill the whole sweep (launchers and their processes) mid-run.
-        os.killpg(p.pid, signal.SIGKILL)
-        p.wait()
+        # Ctrl-C to the whole sweep (launchers and their processes) mid-run: the
+        # runs in flight end "interrupted" and must not count as results.
+        os.killpg(p.pid, signal.SIGINT)
+        self.assertEqual(self.wait(p, 60), 130)
         first = rows_of(results)
+        for x in first:
+            self.assertIn(x["result"], ("ok", "failed"), x["point"])
         self.assertGreaterEqual(len(first), 2)
         self.assertLess(len(first), POINTS, "the sweep finished before it could be killed")
-        time.sleep(1.0)  # the killed processes' DDS participants time out of discovery
         r = self.sweep(out, "--no-plot")
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         self.assertIn(f"{len(first)} already in", r.stderr)
