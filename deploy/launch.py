@@ -7,7 +7,11 @@ Cyclone DDS configuration (deploy/cyclonedds-loopback.xml) unless
 CYCLONEDDS_URI or --dds-config says otherwise. Each process logs into
 <run folder>/logs/. Ctrl-C (SIGINT) or SIGTERM is passed on to every process,
 so the supervisor still writes the run folder with what it recorded; a second
-Ctrl-C kills them. No process outlives the launcher: each child gets
+Ctrl-C kills them. With --respawn N a drone process that dies during the run
+(crash, kill -9, failure exit) is started again, up to N times with a backoff
+(0.5 s, 1 s, 2 s, ... at most 8 s); the new process joins the run in progress
+from the run control, with its controller's initial adaptive state, and its
+output goes on in the same log. No process outlives the launcher: each child gets
 PR_SET_PDEATHSIG, and stragglers are terminated, then killed, at the end.
 
 Exit status: the supervisor's (0 run ok, 2 bad scenario or flags, 3 run
@@ -38,6 +42,7 @@ PLOT_SCRIPT = ROOT / "deploy" / "scripts" / "plot_run.py"
 AUTO_DOMAINS = range(1, 100)
 EXIT_GRACE_S = 15.0  # after the supervisor ends, the others get this long to leave
 TERM_GRACE_S = 5.0   # after SIGTERM, before SIGKILL
+RESPAWN_BACKOFF_S = (0.5, 8.0)  # first delay, cap; doubles after each respawn
 
 _PR_SET_PDEATHSIG = 1
 
@@ -64,6 +69,10 @@ class Child:
     proc: subprocess.Popen | None = None
     tee_threads: list[threading.Thread] = field(default_factory=list)
     reported: bool = False
+    respawnable: bool = False
+    respawns: int = 0                 # times started again
+    respawn_at: float | None = None   # monotonic time of the next start
+    exits: list[str] = field(default_factory=list)  # how earlier processes ended
 
     def describe_exit(self) -> str:
         rc = self.proc.returncode if self.proc else None
@@ -147,6 +156,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                    help="supervisor: wait this long for the plant and every drone")
     p.add_argument("--step-timeout-s", type=float, default=2.0,
                    help="plant, lockstep: wall-clock wait for each drone's command")
+    p.add_argument("--respawn", type=int, default=0, metavar="N",
+                   help="start a drone process that dies during the run again, up to N times "
+                        "per drone, with a backoff (default 0: never)")
     p.add_argument("--no-plot", action="store_true", help="do not draw the figures")
     p.add_argument("--quiet", action="store_true",
                    help="do not echo the supervisor's output (it is still logged)")
@@ -159,6 +171,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         p.error(f"scenario {a.scenario}: no such file")
     if a.xmit_loss is not None and not 0.0 <= a.xmit_loss <= 100.0:
         p.error(f"--xmit-loss {a.xmit_loss}: must be within 0-100 %")
+    if not 0 <= a.respawn <= 100:
+        p.error(f"--respawn {a.respawn}: must be within 0-100")
     if a.dds_config is not None and not a.dds_config.is_file():
         p.error(f"--dds-config {a.dds_config}: no such file")
     return a
@@ -170,6 +184,7 @@ class Launcher:
         self.children: list[Child] = []
         self.supervisor: Child | None = None
         self.interrupts = 0
+        self.env: dict[str, str] = {}
 
     def on_signal(self, signum, _frame) -> None:
         self.interrupts += 1
@@ -182,7 +197,13 @@ class Launcher:
     def start(self, child: Child, env: dict[str, str], echo: bool) -> None:
         if self.interrupts:
             raise Interrupted()
-        log = open(child.log_path, "wb")
+        self.env = env
+        self.spawn(child, echo, append=False)
+        self.children.append(child)
+
+    def spawn(self, child: Child, echo: bool, append: bool) -> None:
+        env = self.env
+        log = open(child.log_path, "ab" if append else "wb")
         if echo:
             child.proc = subprocess.Popen(child.argv, env=env, stdin=subprocess.DEVNULL,
                                           stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -197,7 +218,46 @@ class Launcher:
                                           stdout=log, stderr=subprocess.STDOUT,
                                           preexec_fn=_die_with_parent, process_group=0)
             log.close()
-        self.children.append(child)
+
+    def ended_early(self, c: Child) -> bool:
+        """Whether a process that ended before the supervisor did so badly."""
+        rc = c.proc.returncode
+        return not (rc == 0 or (rc == 130 and self.interrupts))
+
+    def tail(self, c: Child) -> str:
+        try:
+            lines = c.log_path.read_text(errors="replace").splitlines()
+            return "\n".join("    " + line for line in lines[-5:])
+        except OSError:
+            return ""
+
+    def maybe_respawn(self, c: Child) -> bool:
+        """Schedules or performs a respawn of a drone that died; whether it did."""
+        now = time.monotonic()
+        if c.respawn_at is None:
+            if (not c.respawnable or self.interrupts or c.respawns >= self.args.respawn
+                    or not self.ended_early(c)):
+                return False
+            first, cap = RESPAWN_BACKOFF_S
+            delay = min(cap, first * 2 ** c.respawns)
+            c.exits.append(c.describe_exit())
+            tail = self.tail(c)
+            print(f"shoal-launch: {c.name} ended early ({c.describe_exit()}); starting it again "
+                  f"in {delay:g} s ({c.respawns + 1} of {self.args.respawn}); log {c.log_path}"
+                  + (f"\n{tail}" if tail else ""), file=sys.stderr, flush=True)
+            c.respawn_at = now + delay
+            return True
+        if self.interrupts:
+            c.respawn_at = None
+            return False
+        if now >= c.respawn_at:
+            c.respawn_at = None
+            c.respawns += 1
+            with open(c.log_path, "ab") as log:
+                log.write(f"--- shoal-launch: started again ({c.respawns} of "
+                          f"{self.args.respawn}) after {c.exits[-1]} ---\n".encode())
+            self.spawn(c, False, append=True)
+        return True
 
     def report_exit(self, c: Child) -> None:
         if c.reported:
@@ -208,13 +268,9 @@ class Launcher:
             return
         if rc == 130 and self.interrupts:
             return
-        tail = ""
-        try:
-            lines = c.log_path.read_text(errors="replace").splitlines()
-            tail = "\n".join("    " + line for line in lines[-5:])
-        except OSError:
-            pass
-        print(f"shoal-launch: {c.name} ended early ({c.describe_exit()}); log {c.log_path}"
+        tail = self.tail(c)
+        spent = " (no respawns left)" if c.respawnable and self.args.respawn else ""
+        print(f"shoal-launch: {c.name} ended early ({c.describe_exit()}){spent}; log {c.log_path}"
               + (f"\n{tail}" if tail else ""), file=sys.stderr, flush=True)
 
     def run(self) -> int:
@@ -284,7 +340,7 @@ class Launcher:
                                    str(a.step_timeout_s)], logs / "plant.log"), env, False)
         for i in ids:
             self.start(Child(f"drone {i}", [str(drone), "--id", str(i), *common],
-                             logs / f"drone-{i}.log"), env, False)
+                             logs / f"drone-{i}.log", respawnable=True), env, False)
         sup_argv = [str(supervisor), str(scenario), "--out", str(out), *common,
                     "--ready-timeout-s", str(a.ready_timeout_s)]
         sup_argv += ["--rate", str(a.rate)]
@@ -301,7 +357,7 @@ class Launcher:
         # Until the supervisor ends, report any other process that ends.
         while self.supervisor.proc.poll() is None:
             for c in self.children:
-                if c.proc.poll() is not None:
+                if c.proc.poll() is not None and not c.reported and not self.maybe_respawn(c):
                     self.report_exit(c)
             time.sleep(0.1)
         for t in self.supervisor.tee_threads:
@@ -340,6 +396,11 @@ class Launcher:
         if figures:
             print(f"shoal-launch: figures {', '.join(f.name for f in figures)} in {out}",
                   file=sys.stderr)
+        for c in self.children:
+            if c.respawns:
+                print(f"shoal-launch: {c.name} was started again {c.respawns} time"
+                      f"{'s' if c.respawns > 1 else ''} (after {', '.join(c.exits)})",
+                      file=sys.stderr)
         sys.stderr.flush()
         if code < 0:
             return 1

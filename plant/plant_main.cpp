@@ -34,6 +34,11 @@ int main(int argc, char** argv) {
                  "lockstep: consecutive misses after which a drone is lost (no longer awaited)")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
+  app.add_option("--thrust-timeout-s", opt.thrust_timeout_s,
+                 "realtime: zero thrust for a drone whose last command is older than this "
+                 "(run time, s) until it answers again")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
   app.add_option("--stop-timeout-s", opt.stop_timeout_s,
                  "after the run, wait this long for the supervisor's STOP before leaving")
       ->check(CLI::Range(0.1, 3600.0))

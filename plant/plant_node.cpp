@@ -245,10 +245,24 @@ void PlantNode::Step(bool realtime, std::int64_t window_end_ns) {
     Drone& d = drones_[i];
     if (d.lost) continue;
     if (d.got) {
+      if (realtime && d.thrust_timed_out) {
+        spdlog::warn("step {}: drone {} answers again after {} missed steps", k, d.id,
+                     d.consecutive_misses);
+      }
       d.consecutive_misses = 0;
+      d.thrust_timed_out = false;
     } else if (!stop_) {
       ++misses_;
-      if (++d.consecutive_misses >= opt_.lost_after_misses && !realtime) {
+      ++d.consecutive_misses;
+      if (realtime && !d.thrust_timed_out &&
+          d.consecutive_misses * world_->control_period() >= opt_.thrust_timeout_s) {
+        d.thrust_timed_out = true;
+        d.tau.setZero();
+        spdlog::warn("step {}: no command from drone {} for {:.3f} s: its thrust is zero until "
+                     "it answers",
+                     k, d.id, d.consecutive_misses * world_->control_period());
+      }
+      if (d.consecutive_misses >= opt_.lost_after_misses && !realtime) {
         d.lost = true;
         d.tau.setZero();  // a silent drone's thrusters time out
         spdlog::error("drone {} lost: no command for {} steps in a row (step {})", d.id,

@@ -20,6 +20,10 @@ struct PlantOptions {
   dds_duration_t liveliness_lease = shoal::dds::kDefaultLivelinessLease;
   double step_timeout_s = 2.0;   ///< lockstep: wall-clock wait for a drone's command
   int lost_after_misses = 3;     ///< consecutive misses after which a drone is lost
+  /// realtime: a drone whose last command is older than this (run time) gets
+  /// zero thrust until it answers again, as a vehicle's thrusters time out
+  /// without commands.
+  double thrust_timeout_s = 0.5;
   double match_timeout_s = 20.0; ///< wait for every drone and the supervisor to match
   double stop_timeout_s = 30.0;  ///< after the run, wait this long for STOP
 };
@@ -45,6 +49,7 @@ class PlantNode {
     // from its latest command) and those received here so far.
     std::uint32_t acoustic_sent = 0, acoustic_received = 0;
     int consecutive_misses = 0;
+    bool thrust_timed_out = false;  // realtime: silent past thrust_timeout_s
     bool lost = false;
     std::int64_t published_wall_ns = 0;
   };

@@ -63,6 +63,38 @@ void DroneNode::PublishStatus(shoal_DroneState state, const std::string& detail)
   if (rc < 0) spdlog::warn("DroneStatus write failed: {}", dds::RetcodeText(rc));
 }
 
+bool DroneNode::Configure(const shoal_RunControl& rc) {
+  run_id_ = rc.run_id;
+  ctrl_.reset();
+  acoustic_sent_ = 0;
+  measurements_ = foreign_measurements_ = 0;
+  try {
+    const Scenario s = LoadScenario(rc.scenario_path);
+    ctrl_.emplace(MakeOnboardConfig(s, opt_.id));
+    control_period_s_ = s.ControlPeriod();
+  } catch (const std::exception& e) {
+    spdlog::error("run {:#x}: cannot configure: {}", run_id_, e.what());
+    PublishStatus(shoal_DRONE_FAILSAFE, std::string("configure failed: ") + e.what());
+    return false;
+  }
+  // Handshake: the plant must read our commands and the supervisor our
+  // telemetry before the first step (volatile samples are otherwise lost).
+  const auto timeout = std::chrono::duration<double>(opt_.match_timeout_s);
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout);
+  // Both ends must have matched (discovery is not symmetric in time): a
+  // reader that has not yet seen the writer drops what it sends.
+  if (!cmd_.WaitForReaders(1, ns) || !acoustic_.WaitForReaders(1, ns) ||
+      !tel_.WaitForReaders(1, ns) || !meas_.WaitForWriters(1, ns)) {
+    spdlog::error("run {:#x}: plant or supervisor did not match within {} s", run_id_,
+                  opt_.match_timeout_s);
+    PublishStatus(shoal_DRONE_FAILSAFE, "plant or supervisor not found");
+    return false;
+  }
+  spdlog::info("run {:#x}: configured from {} ({}), ready", run_id_, rc.scenario_path,
+               ctrl_->config().leader ? "leader" : "follower");
+  return true;
+}
+
 void DroneNode::OnRunControl(const shoal_RunControl& rc) {
   if (rc.run_id == 0) return;
   switch (rc.command) {
@@ -75,48 +107,27 @@ void DroneNode::OnRunControl(const shoal_RunControl& rc) {
         }
         return;
       }
-      run_id_ = rc.run_id;
-      ctrl_.reset();
-      acoustic_sent_ = 0;
-      measurements_ = foreign_measurements_ = 0;
-      try {
-        const Scenario s = LoadScenario(rc.scenario_path);
-        ctrl_.emplace(MakeOnboardConfig(s, opt_.id));
-        control_period_s_ = s.ControlPeriod();
-      } catch (const std::exception& e) {
-        spdlog::error("run {:#x}: cannot configure: {}", run_id_, e.what());
-        PublishStatus(shoal_DRONE_FAILSAFE, std::string("configure failed: ") + e.what());
-        return;
-      }
-      // Handshake: the plant must read our commands and the supervisor our
-      // telemetry before the first step (volatile samples are otherwise lost).
-      const auto timeout = std::chrono::duration<double>(opt_.match_timeout_s);
-      const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout);
-      // Both ends must have matched (discovery is not symmetric in time): a
-      // reader that has not yet seen the writer drops what it sends.
-      if (!cmd_.WaitForReaders(1, ns) || !acoustic_.WaitForReaders(1, ns) ||
-          !tel_.WaitForReaders(1, ns) || !meas_.WaitForWriters(1, ns)) {
-        spdlog::error("run {:#x}: plant or supervisor did not match within {} s", run_id_,
-                      opt_.match_timeout_s);
-        PublishStatus(shoal_DRONE_FAILSAFE, "plant or supervisor not found");
-        return;
-      }
-      spdlog::info("run {:#x}: configured from {} ({}), ready", run_id_, rc.scenario_path,
-                   ctrl_->config().leader ? "leader" : "follower");
-      PublishStatus(shoal_DRONE_READY, "configured");
+      if (Configure(rc)) PublishStatus(shoal_DRONE_READY, "configured");
       break;
     }
     case shoal_RUN_START:
       if (rc.run_id == run_id_ && ctrl_ && state_ == shoal_DRONE_READY) {
         spdlog::info("run {:#x}: start", run_id_);
         PublishStatus(shoal_DRONE_RUNNING, "running");
+      } else if (rc.run_id != run_id_ && state_ != shoal_DRONE_RUNNING) {
+        // A run in progress (this process was restarted, or started late):
+        // join it with the controller's initial adaptive state, from the
+        // next measurement on.
+        spdlog::info("run {:#x}: in progress, joining", rc.run_id);
+        if (Configure(rc)) PublishStatus(shoal_DRONE_RUNNING, "joined the run in progress");
       }
       break;
     case shoal_RUN_STOP:
       if (rc.run_id == run_id_) {
-        spdlog::info("run {:#x}: stop after step {}: {} measurements used, {} for other drones "
-                     "ignored",
-                     run_id_, last_step_, measurements_, foreign_measurements_);
+        spdlog::info(
+            "run {:#x}: stop after step {}: {} measurements used, {} for other drones "
+            "ignored",
+            run_id_, last_step_, measurements_, foreign_measurements_);
         PublishStatus(shoal_DRONE_DONE, "stopped by the supervisor");
         done_ = true;
       }
@@ -215,9 +226,10 @@ int DroneNode::Run() {
       if (last_measurement_ns_ == 0) last_measurement_ns_ = WallNs();
       const double idle_s = static_cast<double>(WallNs() - last_measurement_ns_) * 1e-9;
       if (idle_s > opt_.idle_timeout_s) {
-        spdlog::error("run {:#x}: no measurement for {:.1f} s after step {}: plant or run gone, "
-                      "stopping",
-                      run_id_, idle_s, last_step_);
+        spdlog::error(
+            "run {:#x}: no measurement for {:.1f} s after step {}: plant or run gone, "
+            "stopping",
+            run_id_, idle_s, last_step_);
         PublishStatus(shoal_DRONE_FAILSAFE, "no measurement, plant gone?");
         return 1;
       }

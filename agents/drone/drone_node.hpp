@@ -34,12 +34,17 @@ class DroneNode {
   /// Runs until RunControl STOP for its run (exit 0), Wake() (exit 130), or a
   /// fatal error or no measurement for idle_timeout_s while running (exit 1).
   /// A CONFIGURE for another run while running is ignored: one run at a time.
+  /// A START for a run it was not configured for (the process was restarted,
+  /// or started late) makes it join that run in progress.
   int Run();
   /// Thread-safe: makes Run return.
   void Wake();
 
  private:
   void OnRunControl(const shoal_RunControl& rc);
+  /// Loads the run's scenario and waits until the plant and the supervisor
+  /// match; on failure reports FAILSAFE and returns false.
+  bool Configure(const shoal_RunControl& rc);
   /// Whether the sample was this run's and this drone's (and was acted on).
   bool OnMeasurement(const shoal_Measurement& m);
   void PublishStatus(shoal_DroneState state, const std::string& detail);

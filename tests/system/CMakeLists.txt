@@ -58,3 +58,7 @@ shoal_system_test(NAME sweep_resume DOMAIN 114 TIMEOUT 600
                   TEST test_sweep.Sweep.test_an_interrupted_sweep_continues_where_it_stopped)
 shoal_system_test(NAME lossy_transport DOMAIN 116 TIMEOUT 300 SERIAL
                   TEST test_distributed.LossyTransport.test_ten_percent_packet_loss_is_measured_and_tolerated)
+shoal_system_test(NAME respawn DOMAIN 117 TIMEOUT 300 SERIAL
+                  TEST test_deploy.Respawn.test_a_killed_drone_is_started_again_and_rejoins)
+shoal_system_test(NAME respawn_bounded DOMAIN 118 TIMEOUT 300 SERIAL
+                  TEST test_deploy.Respawn.test_respawns_are_bounded)

@@ -1,0 +1,44 @@
+# shoal's container image: the three executables built from this source tree
+# on Debian 12, run as an unprivileged user. One image serves every service of
+# a swarm (plant, supervisor, drones); the compose file picks the command.
+#
+#   podman build -f deploy/containers/Dockerfile \
+#       --build-arg BASE_IMAGE=shoal-debian:bookworm -t shoal:latest .
+#   docker build -f deploy/containers/Dockerfile -t shoal:latest .
+#
+# BASE_IMAGE is any Debian 12 image: debian:bookworm from a registry, or the
+# local one deploy/containers/base-image.sh makes where no registry is reachable.
+ARG BASE_IMAGE=debian:bookworm
+
+FROM ${BASE_IMAGE} AS build
+RUN apt-get update -qq \
+ && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+      build-essential cmake pkg-config \
+      libeigen3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev \
+      nlohmann-json3-dev cyclonedds-dev cyclonedds-tools \
+ && rm -rf /var/lib/apt/lists/*
+WORKDIR /src
+COPY CMakeLists.txt ./
+COPY idl idl
+COPY common common
+COPY plant plant
+COPY agents agents
+RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHOAL_BUILD_TESTS=OFF >/dev/null \
+ && cmake --build build -j"$(nproc)" --target shoal-plant shoal-drone shoal-supervisor
+
+FROM ${BASE_IMAGE}
+RUN apt-get update -qq \
+ && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+      libddsc0debian libyaml-cpp0.7 libspdlog1.10 libfmt9 \
+ && rm -rf /var/lib/apt/lists/*
+ARG SHOAL_UID=10001
+RUN useradd --uid "${SHOAL_UID}" --user-group --no-create-home --home-dir /runs shoal \
+ && install -d -o shoal -g shoal /runs
+COPY --from=build /src/build/bin/shoal-plant /src/build/bin/shoal-drone \
+     /src/build/bin/shoal-supervisor /usr/local/bin/
+COPY deploy/scenarios /usr/local/share/shoal/scenarios
+COPY deploy/cyclonedds-network.xml /etc/shoal/cyclonedds.xml
+ENV CYCLONEDDS_URI=file:///etc/shoal/cyclonedds.xml
+USER shoal
+WORKDIR /runs
+CMD ["shoal-supervisor", "--help"]

@@ -1,0 +1,20 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- Cyclone DDS for a swarm spread over hosts (containers, network namespaces,
+     vehicle computers): the network interface Cyclone picks by itself (the
+     first non-loopback, multicast-capable one, e.g. eth0), SPDP multicast
+     discovery, and the same buffers and NACK delay as the single-machine
+     configuration. Where multicast does not cross the network, the launcher's
+     --discovery unicast writes a peer list instead. -->
+<CycloneDDS xmlns="https://cdds.io/config">
+  <Domain id="any">
+    <General>
+      <Interfaces>
+        <NetworkInterface autodetermine="true"/>
+      </Interfaces>
+    </General>
+    <Internal>
+      <SocketReceiveBufferSize max="4MiB"/>
+      <NackDelay>10ms</NackDelay>
+    </Internal>
+  </Domain>
+</CycloneDDS>

@@ -1,0 +1,95 @@
+"""The local launcher's deployment features: drones respawned when they die."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+import unittest
+
+from shoal_system import (LAUNCHER, SCENARIOS, ShoalTestCase, alive_pids, pair_distances,
+                          summary)
+
+COMPLETE = SCENARIOS / "paper-complete.yaml"
+SIDE_M = 10.0  # the paper triangle's side
+
+
+class Respawn(ShoalTestCase):
+    def start_launcher(self, out, *args: str) -> subprocess.Popen:
+        log = open(self.out / "launcher.log", "wb")
+        p = subprocess.Popen(
+            [sys.executable, str(LAUNCHER), str(COMPLETE), "--out", str(out), "--domain",
+             str(self.domain), "--bin-dir", str(self.bin), "--no-plot", "--quiet",
+             "--clock", "realtime", "--rate", "10", *args],
+            env=self.env, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+        log.close()
+        self.procs.append(p)
+        return p
+
+    def drone_pid(self, drone_id: int) -> int:
+        pids = alive_pids(f"shoal-drone --id {drone_id} --domain {self.domain} ")
+        self.assertEqual(len(pids), 1, f"drone {drone_id} processes: {pids}")
+        return pids[0]
+
+    def kill_running_drone(self, run, drone_id: int, starts: int) -> None:
+        """kill -9 drone_id once its `starts`-th process is flying, 2 s later."""
+        log = run / "logs" / f"drone-{drone_id}.log"
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            text = log.read_text(errors="replace") if log.is_file() else ""
+            if text.count(": start\n") + text.count("in progress, joining") >= starts:
+                break
+            time.sleep(0.05)
+        else:
+            self.fail(f"drone {drone_id} process {starts} never flew:\n{text}")
+        time.sleep(2.0)
+        os.kill(self.drone_pid(drone_id), signal.SIGKILL)
+
+    def test_a_killed_drone_is_started_again_and_rejoins(self) -> None:
+        run = self.out / "run"
+        p = self.start_launcher(run, "--respawn", "2")
+        self.kill_running_drone(run, 2, 1)
+        rc = self.wait(p, 120)
+        out = self.read_log("launcher.log")
+        self.assertEqual(rc, 0, out)
+        self.assertIn("drone 2 ended early (killed by SIGKILL); starting it again in 0.5 s "
+                      "(1 of 2)", out)
+        self.assertIn("drone 2 was started again 1 time (after killed by SIGKILL)", out)
+        log = (run / "logs" / "drone-2.log").read_text()
+        # One log, both processes: the second one joined the run in progress.
+        self.assertIn("--- shoal-launch: started again (1 of 2) after killed by SIGKILL ---", log)
+        self.assertIn("in progress, joining", log.split("started again")[1])
+        s = summary(run)
+        self.assertEqual(s["result"], "ok", s["reason"])
+        self.assertEqual(s["collisions"], 0)
+        events = (run / "events.log").read_text()
+        self.assertIn("drone 2: RUNNING (joined the run in progress)", events)
+        # With its adaptive state from scratch it takes its slot again: over
+        # the last 30 s every side of the triangle is within 0.3 m of 10 m.
+        d = pair_distances(run)
+        last = max(d)
+        worst = max(abs(x - SIDE_M) for t, xs in d.items() if t > last - 30 for x in xs)
+        self.assertLess(worst, 0.3)
+        self.assertEqual(alive_pids(f"--domain {self.domain} "), [])
+
+    def test_respawns_are_bounded(self) -> None:
+        run = self.out / "run"
+        p = self.start_launcher(run, "--respawn", "1")
+        self.kill_running_drone(run, 3, 1)
+        self.kill_running_drone(run, 3, 2)
+        rc = self.wait(p, 120)
+        out = self.read_log("launcher.log")
+        # The second death is final: reported, and the run does not pass as ok.
+        self.assertNotEqual(rc, 0, out)
+        self.assertIn("drone 3 ended early (killed by SIGKILL); starting it again in 0.5 s "
+                      "(1 of 1)", out)
+        self.assertIn("drone 3 ended early (killed by SIGKILL) (no respawns left)", out)
+        self.assertEqual(out.count("starting it again"), 1)
+        self.assertTrue((run / "summary.json").is_file())
+        self.assertEqual(alive_pids(f"--domain {self.domain} "), [])
+
+
+if __name__ == "__main__":
+    unittest.main()
