@@ -273,6 +273,15 @@ def inspect_state(eng: str, container: str) -> tuple[str, int] | None:
     return status, int(code)
 
 
+def restart_count(eng: str, container: str) -> int:
+    r = subprocess.run([eng, "inspect", "-f", "{{.RestartCount}}", container],
+                       capture_output=True, text=True, env=container_env(), check=False)
+    try:
+        return int(r.stdout.strip())
+    except ValueError:
+        return 0
+
+
 def run(a: argparse.Namespace) -> int:
     folder = a.folder.resolve()
     compose = folder / "compose.yaml"
@@ -304,6 +313,7 @@ def run(a: argparse.Namespace) -> int:
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     code = 1
+    sup_code = None
     try:
         print(f"shoal-compose: {project}: starting {len(services)} services with {cmd[0]}",
               file=sys.stderr, flush=True)
@@ -317,7 +327,7 @@ def run(a: argparse.Namespace) -> int:
             if state is None:
                 raise ComposeError(f"container {sup} vanished")
             if state[0] in ("exited", "stopped", "dead"):
-                code = state[1]
+                code = sup_code = state[1]
                 break
             time.sleep(0.5)
         if follow:
@@ -344,6 +354,11 @@ def run(a: argparse.Namespace) -> int:
         for s, rc in bad:
             print(f"shoal-compose: {s} ended with exit status {rc}; log "
                   f"{out / 'logs' / (s + '.log')}", file=sys.stderr)
+        for s in services:
+            n = restart_count(eng, f"{project}-{s}")
+            if n:
+                print(f"shoal-compose: {s} was restarted {n} time{'s' if n > 1 else ''} by its "
+                      f"restart policy; log {out / 'logs' / (s + '.log')}", file=sys.stderr)
         if code == 0 and (bad or pending):
             code = 1
     finally:
@@ -362,6 +377,13 @@ def run(a: argparse.Namespace) -> int:
             print(f"shoal-compose: bringing the swarm down failed:\n"
                   f"{down.stderr.decode(errors='replace')}", file=sys.stderr)
             code = code or 1
+        # podman-compose 1.0 leaves the project's network behind.
+        nets = subprocess.run([eng, "network", "ls", "--format", "{{.Name}}"],
+                              capture_output=True, text=True, env=container_env(), check=False)
+        for net in nets.stdout.split():
+            if net.startswith(project + "_"):
+                subprocess.run([eng, "network", "rm", "-f", net], capture_output=True,
+                               env=container_env(), check=False)
         for s, h in old.items():
             signal.signal(s, h)
 
@@ -372,7 +394,8 @@ def run(a: argparse.Namespace) -> int:
         if r.returncode == 0:
             subprocess.run(["/usr/bin/python3", str(PLOT_SCRIPT), str(out)], check=False,
                            stdout=subprocess.DEVNULL)
-    print(f"shoal-compose: supervisor exit status {code}; run folder {out}", file=sys.stderr)
+    sup = "did not end" if sup_code is None else f"exit status {sup_code}"
+    print(f"shoal-compose: supervisor {sup}; run folder {out}", file=sys.stderr)
     if interrupted and code == 0:
         code = 130
     return code

@@ -62,3 +62,21 @@ shoal_system_test(NAME respawn DOMAIN 117 TIMEOUT 300 SERIAL
                   TEST test_deploy.Respawn.test_a_killed_drone_is_started_again_and_rejoins)
 shoal_system_test(NAME respawn_bounded DOMAIN 118 TIMEOUT 300 SERIAL
                   TEST test_deploy.Respawn.test_respawns_are_bounded)
+
+# Containers: the image is a fixture the swarm tests need (built once, about
+# 4 minutes from nothing; podman's layer cache makes a rebuild quick). The
+# swarms run on container networks of their own; DOMAIN keeps them apart
+# from everything else anyway.
+shoal_system_test(NAME container_image DOMAIN 119 TIMEOUT 1800
+                  TEST test_compose.ContainerImage.test_image_builds)
+set_tests_properties(system:container_image PROPERTIES FIXTURES_SETUP container_image)
+shoal_system_test(NAME compose_files DOMAIN 119
+                  TEST test_compose.ComposeFiles)
+shoal_system_test(NAME compose_swarm_3 DOMAIN 120 TIMEOUT 600
+                  TEST test_compose.ComposeSwarm.test_three_drone_swarm_flies_like_the_local_run)
+shoal_system_test(NAME compose_swarm_10 DOMAIN 121 TIMEOUT 600
+                  TEST test_compose.ComposeSwarm.test_ten_drone_swarm_from_a_generated_file)
+shoal_system_test(NAME compose_restart DOMAIN 122 TIMEOUT 600 SERIAL
+                  TEST test_compose.ComposeSwarm.test_a_crashed_drone_container_restarts_and_rejoins)
+set_tests_properties(system:compose_swarm_3 system:compose_swarm_10 system:compose_restart
+                     PROPERTIES FIXTURES_REQUIRED container_image)

@@ -1,0 +1,221 @@
+"""Container swarms: the compose files the generator writes, validated by
+docker-compose and run for real with podman + podman-compose (one container
+per process, the image built from this tree). Where this machine cannot run
+containers the swarm tests are skipped, saying why."""
+
+from __future__ import annotations
+
+import filecmp
+import os
+import shutil
+import subprocess
+import sys
+import time
+import unittest
+from pathlib import Path
+
+from shoal_system import SCENARIOS, SOURCE, ShoalTestCase, summary
+
+COMPOSE = SOURCE / "deploy" / "compose.py"
+IMAGE = "shoal:latest"
+ENV = dict(os.environ, CONTAINERS_CONF=str(SOURCE / "deploy" / "containers" / "containers.conf"))
+# Outcomes that depend on the flight alone, not on the processes' timing.
+OUTCOMES = ("converged_time_s", "collisions", "min_pair_distance_m", "min_obstacle_distance_m",
+            "min_wall_distance_m", "passage_pair_distance_m", "pair_error_rms_m",
+            "pair_error_max_m", "steps")
+
+
+def compose(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(COMPOSE), *map(str, args)], env=ENV,
+                          capture_output=True, text=True, timeout=timeout, check=False)
+
+
+def podman(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(["podman", *args], env=ENV, capture_output=True, text=True,
+                          timeout=120, check=False)
+
+
+def why_no_containers() -> str | None:
+    """None when podman can run a container here, else the reason."""
+    for tool in ("podman", "podman-compose", "debootstrap"):
+        if not shutil.which(tool):
+            return f"{tool} is not installed (deploy/setup.sh installs it)"
+    if os.geteuid() != 0:
+        return "the base image is made with debootstrap, which needs root"
+    r = podman("info", "--format", "{{.Host.OCIRuntime.Name}}")
+    if r.returncode != 0:
+        return f"podman cannot start here: {r.stderr.strip()}"
+    return None
+
+
+class ContainerImage(unittest.TestCase):
+    """The setup step of the swarm tests (a ctest fixture): the image."""
+
+    def test_image_builds(self) -> None:
+        reason = why_no_containers()
+        if reason:
+            self.skipTest(reason)
+        r = compose("image", "--quiet", timeout=1700)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertEqual(podman("image", "exists", IMAGE).returncode, 0)
+        # Runs as the unprivileged user, with the three executables.
+        r = podman("run", "--rm", IMAGE, "sh", "-c",
+                   "id -u; for b in shoal-plant shoal-drone shoal-supervisor; do "
+                   "$b --help >/dev/null || echo broken $b; done")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(r.stdout.split(), ["10001"])
+
+
+class ComposeFiles(ShoalTestCase):
+    """The generator, with or without a container engine."""
+
+    def test_every_shipped_scenario_gives_a_valid_compose_file(self) -> None:
+        if not shutil.which("docker-compose"):
+            self.fail("docker-compose is not installed (deploy/setup.sh installs it)")
+        for scenario in sorted(SCENARIOS.glob("*.yaml")):
+            folder = self.out / scenario.stem
+            r = compose("generate", scenario, folder, "--bin-dir", self.bin)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            v = subprocess.run(["docker-compose", "-f", str(folder / "compose.yaml"), "config",
+                                "-q"], capture_output=True, text=True, check=False)
+            self.assertEqual(v.returncode, 0, f"{scenario.name}: {v.stderr}")
+            # One service per process, each running its own executable.
+            cfg = subprocess.run(["docker-compose", "-f", str(folder / "compose.yaml"),
+                                  "config", "--services"], capture_output=True, text=True,
+                                 check=True).stdout.split()
+            ids = subprocess.run([str(self.bin / "shoal-supervisor"), str(scenario),
+                                  "--print-vehicles"], capture_output=True, text=True,
+                                 check=True).stdout.split()
+            self.assertEqual(sorted(cfg), sorted(["plant", "supervisor",
+                                                  *[f"drone-{i}" for i in ids]]))
+            self.assertTrue(filecmp.cmp(scenario, folder / "scenario.yaml", shallow=False))
+            text = (folder / "compose.yaml").read_text()
+            self.assertEqual(text.count('restart: "on-failure"'), len(ids))
+
+    def test_bad_input_is_refused_with_a_reason(self) -> None:
+        r = compose("generate", self.out / "nope.yaml", self.out / "a", "--bin-dir", self.bin)
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("no such file", r.stderr)
+        bad = self.out / "bad.yaml"
+        bad.write_text((SCENARIOS / "paper-formation.yaml").read_text()
+                       .replace("graph:", "graph:\n  nonsense: 1\n", 1))
+        r = compose("generate", bad, self.out / "b", "--bin-dir", self.bin)
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("nonsense", r.stderr)
+        self.assertFalse((self.out / "b" / "compose.yaml").exists())
+        r = compose("generate", SCENARIOS / "paper-formation.yaml", self.out / "c", "--bin-dir",
+                    self.bin)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = compose("generate", SCENARIOS / "paper-formation.yaml", self.out / "c", "--bin-dir",
+                    self.bin)
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("exists (pass --force", r.stderr)
+        r = compose("generate", SCENARIOS / "paper-formation.yaml", self.out / "d",
+                    "--run-name", "../x", "--bin-dir", self.bin)
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("--run-name", r.stderr)
+        r = compose("run", self.out / "nothing-here")
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("no such file", r.stderr)
+
+
+class ComposeSwarm(ShoalTestCase):
+    """Real swarms: podman-compose up, the run, down."""
+
+    def setUp(self) -> None:
+        super().setUp()
+        reason = why_no_containers()
+        if reason:
+            self.skipTest(reason)
+        if podman("image", "exists", IMAGE).returncode != 0:
+            self.fail(f"{IMAGE} does not exist: system:container_image builds it")
+
+    def left_behind(self, project: str) -> list[str]:
+        names = podman("ps", "-a", "--format", "{{.Names}}").stdout.split()
+        nets = podman("network", "ls", "--format", "{{.Name}}").stdout.split()
+        return [n for n in names + nets if n.startswith(project)]
+
+    def run_swarm(self, scenario: Path, name: str, *gen_args: str) -> tuple[Path, str]:
+        folder = self.out / name
+        project = f"shoal-{name}"
+        r = compose("generate", scenario, folder, "--domain", self.domain, "--bin-dir",
+                    self.bin, *gen_args)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.addCleanup(self.force_down, project)
+        return folder, project
+
+    def force_down(self, project: str) -> None:
+        for n in self.left_behind(project):
+            podman("rm", "-f", n)
+            podman("network", "rm", "-f", n)
+
+    def test_three_drone_swarm_flies_like_the_local_run(self) -> None:
+        folder, project = self.run_swarm(SCENARIOS / "paper-complete.yaml", "test-swarm-3")
+        r = compose("run", folder, "--quiet")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        run = folder / "runs" / "paper-complete"
+        self.harness(SCENARIOS / "paper-complete.yaml", self.out / "harness")
+        s, h = summary(run), summary(self.out / "harness")
+        self.assertEqual(s["result"], "ok", s["reason"])
+        self.assertEqual(s["mode"], "distributed")
+        for key in OUTCOMES:
+            self.assertEqual(s[key], h[key], key)
+        # Lockstep in containers is the same flight, to the last digit.
+        self.assertTrue(filecmp.cmp(run / "telemetry.csv", self.out / "harness" / "telemetry.csv",
+                                    shallow=False))
+        for service in ("plant", "supervisor", "drone-1", "drone-2", "drone-3"):
+            self.assertGreater((run / "logs" / f"{service}.log").stat().st_size, 0, service)
+        self.assertTrue((run / "trajectories.png").is_file())
+        self.assertEqual(self.left_behind(project), [])
+
+    def test_ten_drone_swarm_from_a_generated_file(self) -> None:
+        folder, project = self.run_swarm(SCENARIOS / "wedge-10.yaml", "test-swarm-10")
+        r = compose("run", folder, "--quiet", "--no-plot")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        s = summary(folder / "runs" / "wedge-10")
+        self.harness(SCENARIOS / "wedge-10.yaml", self.out / "harness")
+        h = summary(self.out / "harness")
+        self.assertEqual(s["result"], "ok", s["reason"])
+        self.assertEqual(len(s["drones"]), 10)
+        self.assertEqual(s["lost_drones"], 0)
+        for key in OUTCOMES:
+            self.assertEqual(s[key], h[key], key)
+        self.assertEqual(self.left_behind(project), [])
+
+    def test_a_crashed_drone_container_restarts_and_rejoins(self) -> None:
+        folder, project = self.run_swarm(SCENARIOS / "paper-complete.yaml", "test-swarm-rt",
+                                         "--clock", "realtime", "--rate", "10")
+        log = open(self.out / "compose-run.log", "w")
+        p = subprocess.Popen([sys.executable, str(COMPOSE), "run", str(folder), "--quiet",
+                              "--no-plot"], env=ENV, stdout=log, stderr=subprocess.STDOUT)
+        self.procs.append(p)
+        drone = f"{project}-drone-2"
+        # Once the run is under way, the drone process crashes (kill -9 from
+        # outside: a crash, not a stop, so the restart policy applies).
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            logs = podman("logs", drone)
+            if ": start" in logs.stdout + logs.stderr:
+                break
+            time.sleep(0.2)
+        else:
+            self.fail("drone 2 never started flying")
+        time.sleep(2.0)
+        pid = int(podman("inspect", "-f", "{{.State.Pid}}", drone).stdout)
+        os.kill(pid, 9)
+        rc = self.wait(p, 180)
+        out = (self.out / "compose-run.log").read_text()
+        self.assertEqual(rc, 0, out)
+        self.assertIn("drone-2 was restarted 1 time by its restart policy", out)
+        run = folder / "runs" / "paper-complete"
+        s = summary(run)
+        self.assertEqual(s["result"], "ok", s["reason"])
+        self.assertEqual(s["collisions"], 0)
+        self.assertIn("drone 2: RUNNING (joined the run in progress)",
+                      (run / "events.log").read_text())
+        self.assertIn("in progress, joining", (run / "logs" / "drone-2.log").read_text())
+        self.assertEqual(self.left_behind(project), [])
+
+
+if __name__ == "__main__":
+    unittest.main()
