@@ -11,7 +11,13 @@ Ctrl-C kills them. With --respawn N a drone process that dies during the run
 (crash, kill -9, failure exit) is started again, up to N times with a backoff
 (0.5 s, 1 s, 2 s, ... at most 8 s); the new process joins the run in progress
 from the run control, with its controller's initial adaptive state, and its
-output goes on in the same log. No process outlives the launcher: each child gets
+output goes on in the same log.
+
+With --netns every process runs on an emulated host of its own: a network
+namespace with one interface on a bridge (deploy/netns.py), discovery by
+multicast or, with --discovery unicast, by a peer list; --loss and
+--link-loss drop packets on the bridge (nftables). The namespaces are deleted
+when the launcher ends. No process outlives the launcher: each child gets
 PR_SET_PDEATHSIG, and stragglers are terminated, then killed, at the end.
 
 Exit status: the supervisor's (0 run ok, 2 bad scenario or flags, 3 run
@@ -22,6 +28,7 @@ process crashed while the run was reported ok.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import ctypes
 import datetime
 import os
@@ -34,8 +41,11 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import netns
+
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_DDS_CONFIG = ROOT / "deploy" / "cyclonedds-loopback.xml"
+NETWORK_DDS_CONFIG = ROOT / "deploy" / "cyclonedds-network.xml"
 PLOT_SCRIPT = ROOT / "deploy" / "scripts" / "plot_run.py"
 # Domains the launcher picks from when none is given; the system tests use
 # 100-199, so the two never meet on one machine.
@@ -156,6 +166,21 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                    help="supervisor: wait this long for the plant and every drone")
     p.add_argument("--step-timeout-s", type=float, default=2.0,
                    help="plant, lockstep: wall-clock wait for each drone's command")
+    n = p.add_argument_group("emulated hosts (root)")
+    n.add_argument("--netns", action="store_true",
+                   help="run every process in a network namespace of its own, joined by a "
+                        "bridge (default DDS configuration: deploy/cyclonedds-network.xml)")
+    n.add_argument("--discovery", choices=["multicast", "unicast"], default="multicast",
+                   help="--netns: SPDP multicast, or unicast to every host's address "
+                        "(participant index auto)")
+    n.add_argument("--loss", type=float, default=0.0, metavar="PERCENT",
+                   help="--netns: drop this share of the packets on every link (nftables)")
+    n.add_argument("--link-loss", action="append", default=[], metavar="HOST,HOST=PERCENT",
+                   help="--netns: drop this share of the packets between two hosts, both "
+                        "ways (hosts: plant, supervisor, drone-<id>); repeatable")
+    n.add_argument("--netns-tag", metavar="TAG",
+                   help="--netns: name the namespaces shoal-TAG-<host> (1-8 lowercase letters "
+                        "or digits; default: from the launcher's pid)")
     p.add_argument("--respawn", type=int, default=0, metavar="N",
                    help="start a drone process that dies during the run again, up to N times "
                         "per drone, with a backoff (default 0: never)")
@@ -171,6 +196,16 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         p.error(f"scenario {a.scenario}: no such file")
     if a.xmit_loss is not None and not 0.0 <= a.xmit_loss <= 100.0:
         p.error(f"--xmit-loss {a.xmit_loss}: must be within 0-100 %")
+    if not a.netns and (a.loss or a.link_loss or a.discovery != "multicast" or a.netns_tag):
+        p.error("--discovery, --loss, --link-loss and --netns-tag need --netns")
+    if not 0.0 <= a.loss <= 100.0:
+        p.error(f"--loss {a.loss}: must be within 0-100 %")
+    try:
+        a.links = [netns.parse_link_loss(spec) for spec in a.link_loss]
+    except netns.NetnsError as e:
+        p.error(str(e))
+    if a.netns and a.discovery == "unicast" and a.dds_config is not None:
+        p.error("--discovery unicast writes its own DDS configuration; drop --dds-config")
     if not 0 <= a.respawn <= 100:
         p.error(f"--respawn {a.respawn}: must be within 0-100")
     if a.dds_config is not None and not a.dds_config.is_file():
@@ -185,6 +220,7 @@ class Launcher:
         self.supervisor: Child | None = None
         self.interrupts = 0
         self.env: dict[str, str] = {}
+        self.hosts: netns.Hosts | None = None
 
     def on_signal(self, signum, _frame) -> None:
         self.interrupts += 1
@@ -293,8 +329,25 @@ class Launcher:
         env = dict(os.environ)
         if a.dds_config is not None:
             env["CYCLONEDDS_URI"] = f"file://{a.dds_config.resolve()}"
+        elif a.netns:
+            env["CYCLONEDDS_URI"] = f"file://{NETWORK_DDS_CONFIG}"
         elif not env.get("CYCLONEDDS_URI"):
             env["CYCLONEDDS_URI"] = f"file://{DEFAULT_DDS_CONFIG}"
+        hosts = contextlib.nullcontext()
+        if a.netns:
+            reason = netns.why_unavailable()
+            if reason:
+                raise LaunchError(f"--netns: {reason}")
+            names = ["plant", *[f"drone-{i}" for i in ids], "supervisor"]
+            tag = a.netns_tag or f"{os.getpid() % 100000:05d}{random.choice('abcdefghjk')}"
+            try:
+                hosts = netns.Hosts(names, tag, a.loss, a.links)
+            except netns.NetnsError as e:
+                raise LaunchError(f"--netns: {e}") from e
+            if a.discovery == "unicast":
+                uni = logs / "cyclonedds-unicast.xml"
+                uni.write_text(hosts.unicast_config())
+                env["CYCLONEDDS_URI"] = f"file://{uni}"
         if a.xmit_loss is not None:
             # Cyclone reads a list of configurations from CYCLONEDDS_URI; this
             # one adds the packet loss to whatever the first one says.
@@ -309,7 +362,25 @@ class Launcher:
                   f"DDS packets", file=sys.stderr, flush=True)
         print(f"shoal-launch: {scenario.name}: plant, {len(ids)} drones, supervisor on DDS "
               f"domain {domain}; logs in {logs}", file=sys.stderr, flush=True)
+        try:
+            with hosts:
+                return self.run_on(hosts, a, env, plant, drone, supervisor, scenario, ids,
+                                   domain, out)
+        except netns.NetnsError as e:
+            raise LaunchError(f"--netns: {e}") from e
 
+    def run_on(self, hosts, a, env, plant, drone, supervisor, scenario, ids, domain,
+               out) -> int:
+        if isinstance(hosts, netns.Hosts):
+            self.hosts = hosts
+            loss = ""
+            if a.loss:
+                loss += f"; {a.loss:g} % loss on every link"
+            for link in a.links:
+                loss += f"; {link.percent:g} % loss between {link.a} and {link.b}"
+            print(f"shoal-launch: {len(hosts.names)} emulated hosts (network namespaces "
+                  f"shoal-{hosts.tag}-*, {netns.SUBNET}), {a.discovery} discovery{loss}",
+                  file=sys.stderr, flush=True)
         try:
             self.start_all(a, env, plant, drone, supervisor, scenario, ids, domain, out)
         except Interrupted:
@@ -323,7 +394,15 @@ class Launcher:
                     c.proc.kill()
                     c.proc.wait()
             return 130
-        return self.supervise(out)
+        code = self.supervise(out)
+        if self.hosts is not None:
+            dropped = self.hosts.dropped()
+            if dropped is not None:
+                print(f"shoal-launch: the bridge dropped {dropped} packets", file=sys.stderr)
+        return code
+
+    def wrap(self, host: str, argv: list[str]) -> list[str]:
+        return self.hosts.wrap(host, argv) if self.hosts is not None else argv
 
     def stop_all(self, sig) -> None:
         for c in self.children:
@@ -336,10 +415,12 @@ class Launcher:
     def start_all(self, a, env, plant, drone, supervisor, scenario, ids, domain, out) -> None:
         logs = out / "logs"
         common = ["--domain", str(domain), "--log-level", a.log_level]
-        self.start(Child("plant", [str(plant), *common, "--step-timeout-s",
-                                   str(a.step_timeout_s)], logs / "plant.log"), env, False)
+        self.start(Child("plant", self.wrap("plant", [str(plant), *common, "--step-timeout-s",
+                                                       str(a.step_timeout_s)]),
+                         logs / "plant.log"), env, False)
         for i in ids:
-            self.start(Child(f"drone {i}", [str(drone), "--id", str(i), *common],
+            self.start(Child(f"drone {i}", self.wrap(f"drone-{i}", [str(drone), "--id", str(i),
+                                                                     *common]),
                              logs / f"drone-{i}.log", respawnable=True), env, False)
         sup_argv = [str(supervisor), str(scenario), "--out", str(out), *common,
                     "--ready-timeout-s", str(a.ready_timeout_s)]
@@ -350,7 +431,8 @@ class Launcher:
             sup_argv += ["--plot", str(PLOT_SCRIPT)]
         if a.quiet or not sys.stderr.isatty():
             sup_argv.append("--no-progress")
-        self.supervisor = Child("supervisor", sup_argv, logs / "supervisor.log")
+        self.supervisor = Child("supervisor", self.wrap("supervisor", sup_argv),
+                                logs / "supervisor.log")
         self.start(self.supervisor, env, not a.quiet)
 
     def supervise(self, out: Path) -> int:

@@ -80,3 +80,17 @@ shoal_system_test(NAME compose_restart DOMAIN 122 TIMEOUT 600 SERIAL
                   TEST test_compose.ComposeSwarm.test_a_crashed_drone_container_restarts_and_rejoins)
 set_tests_properties(system:compose_swarm_3 system:compose_swarm_10 system:compose_restart
                      PROPERTIES FIXTURES_REQUIRED container_image)
+
+# Emulated hosts (network namespaces, root): a tag of their own per test.
+shoal_system_test(NAME netns_multicast DOMAIN 123
+                  TEST test_netns.EmulatedHosts.test_lockstep_across_hosts_with_multicast_discovery)
+shoal_system_test(NAME netns_unicast DOMAIN 124
+                  TEST test_netns.EmulatedHosts.test_lockstep_across_hosts_with_unicast_discovery)
+shoal_system_test(NAME netns_realtime DOMAIN 125 TIMEOUT 300 SERIAL
+                  TEST test_netns.EmulatedHosts.test_realtime_mission_across_hosts)
+shoal_system_test(NAME netns_link_loss DOMAIN 126 TIMEOUT 300 SERIAL
+                  TEST test_netns.EmulatedHosts.test_link_loss_on_the_bridge)
+shoal_system_test(NAME netns_interrupt DOMAIN 127
+                  TEST test_netns.EmulatedHosts.test_interrupted_run_leaves_no_namespace)
+shoal_system_test(NAME netns_bad_requests DOMAIN 128
+                  TEST test_netns.EmulatedHosts.test_bad_requests_are_refused)
