@@ -2,10 +2,11 @@
 # The whole test suite: installs the Debian packages, builds shoal and runs
 # every test with ctest — Catch2 unit tests, the figures script's tests and the
 # multi-process system tests (real processes over Cyclone DDS on loopback,
-# each on its own domain). Extra arguments go to ctest, e.g. -L system.
+# each on its own domain; container swarms with podman-compose; emulated hosts
+# in network namespaces). Extra arguments go to ctest, e.g. -L system.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-bash "$here/deploy/setup.sh"
+bash "$here/deploy/setup.sh" --test
 bash "$here/deploy/build.sh"
 build="${SHOAL_BUILD_DIR:-$here/build}"
 exec ctest --test-dir "$build" -j"$(nproc)" --output-on-failure "$@"

@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
-# Installs everything shoal needs to build, test and run, from Debian 12 packages.
-# Idempotent; run as root (or with sudo available).
+# Installs what shoal needs from Debian 12 packages. Idempotent; run as root
+# (or with sudo available).
+#   deploy/setup.sh          build and run (the mission, the launcher, sweeps)
+#   deploy/setup.sh --test   also what the tests use: podman, podman-compose,
+#                            docker-compose and debootstrap for the container
+#                            swarms, iproute2 and nftables for emulated hosts
 set -euo pipefail
 
 packages=(
@@ -9,8 +13,18 @@ packages=(
   nlohmann-json3-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools
   python3 python3-matplotlib python3-numpy
-  valgrind procps
+  valgrind procps python3-yaml
 )
+if [ "${1:-}" = "--test" ]; then
+  packages+=(
+    podman podman-compose docker-compose debootstrap runc containernetworking-plugins
+    iptables uidmap slirp4netns fuse-overlayfs
+    iproute2 nftables
+  )
+elif [ -n "${1:-}" ]; then
+  echo "setup: unknown argument '$1' (expected nothing or --test)" >&2
+  exit 2
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -94,3 +94,5 @@ shoal_system_test(NAME netns_interrupt DOMAIN 127
                   TEST test_netns.EmulatedHosts.test_interrupted_run_leaves_no_namespace)
 shoal_system_test(NAME netns_bad_requests DOMAIN 128
                   TEST test_netns.EmulatedHosts.test_bad_requests_are_refused)
+shoal_system_test(NAME systemd_unit DOMAIN 129
+                  TEST test_deploy.SystemdUnit.test_unit_verifies_and_runs_the_drone)

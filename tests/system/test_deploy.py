@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -89,6 +90,37 @@ class Respawn(ShoalTestCase):
         self.assertEqual(out.count("starting it again"), 1)
         self.assertTrue((run / "summary.json").is_file())
         self.assertEqual(alive_pids(f"--domain {self.domain} "), [])
+
+
+class SystemdUnit(ShoalTestCase):
+    """deploy/systemd/shoal-drone@.service, checked by systemd's own verifier."""
+
+    UNIT = SCENARIOS.parent / "systemd" / "shoal-drone@.service"
+
+    def test_unit_verifies_and_runs_the_drone(self) -> None:
+        if not shutil.which("systemd-analyze"):
+            self.skipTest("systemd-analyze is not installed")
+        text = self.UNIT.read_text()
+        self.assertIn("Restart=on-failure", text)
+        self.assertIn("ExecStart=/usr/local/bin/shoal-drone --id %i ", text)
+        # The installed path, pointed at this build for the check.
+        unit = self.out / "shoal-drone@.service"
+        unit.write_text(text.replace("/usr/local/bin/shoal-drone", str(self.bin / "shoal-drone")))
+        r = subprocess.run(["systemd-analyze", "verify", f"{unit}"], capture_output=True,
+                           text=True, check=False)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(r.stderr.strip(), "")
+        # The command line it runs (the unit's defaults substituted) starts a
+        # drone that waits for run control and stops cleanly on KillSignal.
+        exec_line = next(l for l in text.splitlines() if l.startswith("ExecStart="))
+        argv = (exec_line.removeprefix("ExecStart=").replace("%i", "2")
+                .replace("${SHOAL_DOMAIN}", str(self.domain)).replace("$SHOAL_DRONE_ARGS", "")
+                .replace("/usr/local/bin/shoal-drone", str(self.bin / "shoal-drone")).split())
+        p = self.spawn(argv, "drone.log")
+        self.wait_for_text(self.out / "drone.log", "waiting for run control", 20)
+        p.send_signal(signal.SIGINT)
+        rc = self.wait(p, 20)
+        self.assertIn(f"SuccessExitStatus={rc}", text)
 
 
 if __name__ == "__main__":
