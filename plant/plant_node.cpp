@@ -355,11 +355,14 @@ int PlantNode::Run() {
   spdlog::info("run {:#x}: {} after {} steps ({:.3f} s simulated in {:.3f} s wall), {} misses",
                run_id_, completed ? "done" : "stopped", world_->step(), world_->time(), wall,
                misses_);
-  PublishStatus(completed ? shoal_PLANT_DONE : shoal_PLANT_ERROR,
-                completed        ? "completed"
-                : stop_          ? "interrupted"
-                : supervisor_gone_ ? "the supervisor is gone"
-                                 : "stopped by the supervisor");
+  if (completed) {
+    PublishStatus(shoal_PLANT_DONE, "completed");
+  } else if (stop_) {
+    PublishStatus(shoal_PLANT_INTERRUPTED, "interrupted");
+  } else {
+    PublishStatus(shoal_PLANT_ERROR, supervisor_gone_ ? "the supervisor is gone"
+                                                      : "stopped by the supervisor");
+  }
   if (supervisor_gone_) return 1;
   // Stay until the supervisor says STOP, so reliable samples still in flight
   // are delivered before our writers go away.

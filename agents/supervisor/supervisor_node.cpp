@@ -169,6 +169,9 @@ void SupervisorNode::TakeStatus() {
       plant_ = s;
       if (changed) Event(fmt::format("plant: state {} ({}), step {}, misses {}", static_cast<int>(s.state), s.detail, s.step, s.misses));
       if (s.state == shoal_PLANT_DONE) plant_done_ = true;
+      // A Ctrl-C reaches every process of a run at once: the plant may
+      // report it before this process sees its own signal.
+      if (s.state == shoal_PLANT_INTERRUPTED) plant_interrupted_ = true;
       if (s.state == shoal_PLANT_ERROR) {
         plant_error_ = true;
         plant_detail_ = s.detail;
@@ -197,6 +200,11 @@ bool SupervisorNode::WaitReady() {
     TakeStatus();
     if (plant_error_) {
       not_ready_ = "plant failed to configure: " + plant_detail_;
+      Event(not_ready_);
+      return false;
+    }
+    if (plant_interrupted_) {
+      not_ready_ = "interrupted: the plant was stopped by a signal";
       Event(not_ready_);
       return false;
     }
@@ -467,7 +475,9 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
 
 int SupervisorNode::Run() {
   wall_start_ns_ = WallNs();
-  if (!WaitReady()) return Finish(stop_ ? 130 : 3, stop_ ? "interrupted" : not_ready_);
+  if (!WaitReady()) {
+    return Finish(stop_ || plant_interrupted_ ? 130 : 3, stop_ ? "interrupted" : not_ready_);
+  }
   shoal_RunControl rc{};
   rc.run_id = run_id_;
   rc.command = shoal_RUN_START;
@@ -492,7 +502,7 @@ int SupervisorNode::Run() {
       last_progress = WallNs();
       Progress(false);
     }
-    if (plant_error_ || !metrics_.divergence().empty()) break;
+    if (plant_error_ || plant_interrupted_ || !metrics_.divergence().empty()) break;
     if (plant_done_) {
       // Everything the plant wrote is on its way: drain until the last step
       // is complete or a short grace period passed.
@@ -515,6 +525,7 @@ int SupervisorNode::Run() {
   }
   if (opt_.progress) Progress(true);
   if (stop_) return Finish(130, "interrupted by a signal");
+  if (plant_interrupted_) return Finish(130, "interrupted: the plant was stopped by a signal");
   if (!metrics_.divergence().empty()) {
     Event("diverged: " + metrics_.divergence());
     return Finish(3, fmt::format("diverged at {:.2f} s: {}", metrics_.divergence_time(),

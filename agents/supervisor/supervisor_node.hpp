@@ -102,6 +102,7 @@ class SupervisorNode {
   std::map<int, shoal_DroneState> drone_state_;
   std::optional<shoal_PlantStatus> plant_;
   bool plant_done_ = false, plant_error_ = false;
+  bool plant_interrupted_ = false;  // the plant reported PLANT_INTERRUPTED
   std::string plant_detail_;
   std::map<std::uint64_t, StepRecord> pending_;
   std::uint64_t next_emit_ = 0;

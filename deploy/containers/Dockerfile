@@ -24,13 +24,14 @@ COPY common common
 COPY plant plant
 COPY agents agents
 RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHOAL_BUILD_TESTS=OFF >/dev/null \
- && cmake --build build -j"$(nproc)" --target shoal-plant shoal-drone shoal-supervisor
+ && cmake --build build -j"$(nproc)" --target shoal-plant shoal-drone shoal-supervisor \
+ && strip --strip-debug build/bin/shoal-plant build/bin/shoal-drone build/bin/shoal-supervisor
 
 FROM ${BASE_IMAGE}
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
       libddsc0debian libyaml-cpp0.7 libspdlog1.10 libfmt9 \
- && rm -rf /var/lib/apt/lists/*
+ && apt-get clean && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin
 ARG SHOAL_UID=10001
 RUN useradd --uid "${SHOAL_UID}" --user-group --no-create-home --home-dir /runs shoal \
  && install -d -o shoal -g shoal /runs
