@@ -58,7 +58,8 @@ class ComposeError(Exception):
 def container_env() -> dict[str, str]:
     env = dict(os.environ)
     # podman on a machine without systemd needs runc, cgroupfs and larger
-    # ulimits (deploy/containers/containers.conf); a user's own file wins.
+    # ulimits (deploy/containers/containers.conf). A CONTAINERS_CONF already
+    # set is kept (podman then reads that file instead of this one).
     env.setdefault("CONTAINERS_CONF", str(CONTAINERS_CONF))
     return env
 
@@ -266,7 +267,8 @@ def read_services(compose: Path) -> tuple[list[str], str]:
 
 def inspect_state(eng: str, container: str) -> tuple[str, int] | None:
     r = subprocess.run([eng, "inspect", "-f", "{{.State.Status}} {{.State.ExitCode}}", container],
-                       capture_output=True, text=True, env=container_env(), check=False)
+                       capture_output=True, text=True, env=container_env(), check=False,
+                       start_new_session=True)
     if r.returncode != 0:
         return None
     status, code = r.stdout.split()
@@ -275,7 +277,8 @@ def inspect_state(eng: str, container: str) -> tuple[str, int] | None:
 
 def restart_count(eng: str, container: str) -> int:
     r = subprocess.run([eng, "inspect", "-f", "{{.RestartCount}}", container],
-                       capture_output=True, text=True, env=container_env(), check=False)
+                       capture_output=True, text=True, env=container_env(), check=False,
+                       start_new_session=True)
     try:
         return int(r.stdout.strip())
     except ValueError:
@@ -296,32 +299,47 @@ def run(a: argparse.Namespace) -> int:
     runs.mkdir(exist_ok=True)
     if out.exists():
         raise ComposeError(f"{out} exists: move it away or generate with another --run-name")
-    # The image runs as an unprivileged user that must write the run folder.
+    # The image runs as an unprivileged user that must write the run folder;
+    # logs/ is the host's (the services' logs are copied there at the end).
+    (out / "logs").mkdir(parents=True)
     if os.geteuid() == 0:
         os.chown(runs, IMAGE_UID, IMAGE_UID)
+        os.chown(out, IMAGE_UID, IMAGE_UID)
     else:
         runs.chmod(0o1777)
+        out.chmod(0o1777)
 
     interrupted = []
 
+    # The engine's commands run in sessions of their own, so a Ctrl-C on the
+    # terminal reaches only this process, which stops the supervisor (it
+    # still writes the run folder) and brings the swarm down in order.
     def on_signal(signum, _frame):
         interrupted.append(signum)
+        if len(interrupted) > 1:
+            print("\nshoal-compose: still bringing the swarm down", file=sys.stderr, flush=True)
+            return
         print(f"\nshoal-compose: {signal.Signals(signum).name}, stopping the swarm",
               file=sys.stderr, flush=True)
         subprocess.run([eng, "stop", "-t", "15", f"{project}-supervisor"],
-                       capture_output=True, env=container_env(), check=False)
+                       capture_output=True, env=container_env(), check=False,
+                       start_new_session=True)
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     code = 1
     sup_code = None
+    follow = None
     try:
         print(f"shoal-compose: {project}: starting {len(services)} services with {cmd[0]}",
               file=sys.stderr, flush=True)
-        run_checked([*cmd, "up", "-d"], "starting the swarm", capture_output=True)
+        run_checked([*cmd, "up", "-d"], "starting the swarm", capture_output=True,
+                    start_new_session=True)
         sup = f"{project}-supervisor"
-        follow = None
+        if interrupted:  # during up: the supervisor may not have existed yet
+            on_signal(interrupted[0], None)
         if not a.quiet:
-            follow = subprocess.Popen([eng, "logs", "-f", sup], env=container_env())
+            follow = subprocess.Popen([eng, "logs", "-f", sup], env=container_env(),
+                                      start_new_session=True)
         while True:
             state = inspect_state(eng, sup)
             if state is None:
@@ -331,7 +349,10 @@ def run(a: argparse.Namespace) -> int:
                 break
             time.sleep(0.5)
         if follow:
-            follow.wait(timeout=10)
+            try:
+                follow.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                follow.kill()
         # The others leave by themselves after STOP; a drone may still restart.
         deadline = time.monotonic() + EXIT_GRACE_S
         bad = []
@@ -361,29 +382,35 @@ def run(a: argparse.Namespace) -> int:
                       f"restart policy; log {out / 'logs' / (s + '.log')}", file=sys.stderr)
         if code == 0 and (bad or pending):
             code = 1
+    except ComposeError:
+        if not interrupted:
+            raise
     finally:
+        if follow and follow.poll() is None:
+            follow.kill()
         logs = out / "logs"
         try:
-            logs.mkdir(parents=True, exist_ok=True)
             for s in services:
                 with open(logs / f"{s}.log", "wb") as f:
                     subprocess.run([eng, "logs", f"{project}-{s}"], stdout=f,
-                                   stderr=subprocess.STDOUT, env=container_env(), check=False)
+                                   stderr=subprocess.STDOUT, env=container_env(), check=False,
+                                   start_new_session=True)
         except OSError as e:
             print(f"shoal-compose: cannot keep the logs in {logs}: {e}", file=sys.stderr)
         down = subprocess.run([*cmd, "down"], capture_output=True, env=container_env(),
-                              check=False)
+                              check=False, start_new_session=True)
         if down.returncode != 0:
             print(f"shoal-compose: bringing the swarm down failed:\n"
                   f"{down.stderr.decode(errors='replace')}", file=sys.stderr)
             code = code or 1
         # podman-compose 1.0 leaves the project's network behind.
         nets = subprocess.run([eng, "network", "ls", "--format", "{{.Name}}"],
-                              capture_output=True, text=True, env=container_env(), check=False)
+                              capture_output=True, text=True, env=container_env(), check=False,
+                              start_new_session=True)
         for net in nets.stdout.split():
             if net.startswith(project + "_"):
                 subprocess.run([eng, "network", "rm", "-f", net], capture_output=True,
-                               env=container_env(), check=False)
+                               env=container_env(), check=False, start_new_session=True)
         for s, h in old.items():
             signal.signal(s, h)
 
@@ -396,7 +423,7 @@ def run(a: argparse.Namespace) -> int:
                            stdout=subprocess.DEVNULL)
     sup = "did not end" if sup_code is None else f"exit status {sup_code}"
     print(f"shoal-compose: supervisor {sup}; run folder {out}", file=sys.stderr)
-    if interrupted and code == 0:
+    if interrupted and code in (0, 1):
         code = 130
     return code
 

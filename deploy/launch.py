@@ -169,7 +169,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     n = p.add_argument_group("emulated hosts (root)")
     n.add_argument("--netns", action="store_true",
                    help="run every process in a network namespace of its own, joined by a "
-                        "bridge (default DDS configuration: deploy/cyclonedds-network.xml)")
+                        "bridge (DDS configuration: deploy/cyclonedds-network.xml or "
+                        "--dds-config; $CYCLONEDDS_URI is not used)")
     n.add_argument("--discovery", choices=["multicast", "unicast"], default="multicast",
                    help="--netns: SPDP multicast, or unicast to every host's address "
                         "(participant index auto)")
@@ -293,6 +294,8 @@ class Launcher:
                 log.write(f"--- shoal-launch: started again ({c.respawns} of "
                           f"{self.args.respawn}) after {c.exits[-1]} ---\n".encode())
             self.spawn(c, False, append=True)
+            if self.interrupts:  # a Ctrl-C between the check above and the start
+                c.proc.send_signal(signal.SIGINT)
         return True
 
     def report_exit(self, c: Child) -> None:
@@ -305,7 +308,9 @@ class Launcher:
         if rc == 130 and self.interrupts:
             return
         tail = self.tail(c)
-        spent = " (no respawns left)" if c.respawnable and self.args.respawn else ""
+        spent = (" (no respawns left)"
+                 if c.respawnable and self.args.respawn and c.respawns >= self.args.respawn
+                 else "")
         print(f"shoal-launch: {c.name} ended early ({c.describe_exit()}){spent}; log {c.log_path}"
               + (f"\n{tail}" if tail else ""), file=sys.stderr, flush=True)
 
@@ -464,8 +469,12 @@ class Launcher:
         crashed = False
         for c in self.children:
             self.report_exit(c)
-            # A process that had to be terminated, or that failed, spoils an ok run.
-            if c is not self.supervisor and (c in stragglers or c.proc.returncode not in (0, 130)):
+            # A process that had to be terminated, or that failed, spoils an ok
+            # run; a drone started again just before the run ended may have
+            # missed it and wait on: that one is not a failure.
+            if c is not self.supervisor and ((c in stragglers and not c.respawns)
+                                             or (c not in stragglers
+                                                 and c.proc.returncode not in (0, 130))):
                 crashed = True
 
         code = self.supervisor.proc.returncode

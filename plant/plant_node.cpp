@@ -245,7 +245,7 @@ void PlantNode::Step(bool realtime, std::int64_t window_end_ns) {
     Drone& d = drones_[i];
     if (d.lost) continue;
     if (d.got) {
-      if (realtime && d.thrust_timed_out) {
+      if (realtime && d.thrust_timed_out && d.thrust_timeouts <= kLoggedThrustTimeouts) {
         spdlog::warn("step {}: drone {} answers again after {} missed steps", k, d.id,
                      d.consecutive_misses);
       }
@@ -258,9 +258,12 @@ void PlantNode::Step(bool realtime, std::int64_t window_end_ns) {
           d.consecutive_misses * world_->control_period() >= opt_.thrust_timeout_s) {
         d.thrust_timed_out = true;
         d.tau.setZero();
-        spdlog::warn("step {}: no command from drone {} for {:.3f} s: its thrust is zero until "
-                     "it answers",
-                     k, d.id, d.consecutive_misses * world_->control_period());
+        // Logged for the first few times per drone and run, then every 100th.
+        if (++d.thrust_timeouts <= kLoggedThrustTimeouts || d.thrust_timeouts % 100 == 0) {
+          spdlog::warn("step {}: no command from drone {} for {:.3f} s: its thrust is zero "
+                       "until it answers (time-out {} of this run)",
+                       k, d.id, d.consecutive_misses * world_->control_period(), d.thrust_timeouts);
+        }
       }
       if (d.consecutive_misses >= opt_.lost_after_misses && !realtime) {
         d.lost = true;

@@ -39,6 +39,7 @@ class PlantNode {
   void Wake();
 
  private:
+  static constexpr int kLoggedThrustTimeouts = 5;
   struct Drone {
     int id = 0;
     std::unique_ptr<dds::Publisher> pub;
@@ -50,6 +51,7 @@ class PlantNode {
     std::uint32_t acoustic_sent = 0, acoustic_received = 0;
     int consecutive_misses = 0;
     bool thrust_timed_out = false;  // realtime: silent past thrust_timeout_s
+    int thrust_timeouts = 0;        // how often in this run
     bool lost = false;
     std::int64_t published_wall_ns = 0;
   };

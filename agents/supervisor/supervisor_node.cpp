@@ -140,7 +140,13 @@ void SupervisorNode::TakeStatus() {
       }
       const auto prev = drone_state_.count(s.drone_id) ? drone_state_[s.drone_id] : shoal_DRONE_STARTING;
       drone_state_[s.drone_id] = s.state;
-      if (s.state != prev) {
+      // A restarted drone may go from RUNNING to RUNNING ("joined the run in
+      // progress") with its intermediate states replaced in its writer's
+      // history before this reader matched it: the detail tells.
+      std::string& prev_detail = drone_detail_[s.drone_id];
+      const bool detail_changed = prev_detail != s.detail;
+      prev_detail = s.detail;
+      if (s.state != prev || detail_changed) {
         Event(fmt::format("drone {}: {} ({})", s.drone_id, StateName(s.state), s.detail));
       }
       if (s.state == shoal_DRONE_FAILSAFE && failsafe_reported_.insert(s.drone_id).second) {
@@ -153,7 +159,8 @@ void SupervisorNode::TakeStatus() {
     for (std::int32_t i = 0; i < n; ++i) {
       const dds_sample_info_t& info = ps.info(i);
       if (!info.valid_data) {
-        if (info.instance_state == DDS_NOT_ALIVE_NO_WRITERS_INSTANCE_STATE && !plant_done_) {
+        if (info.instance_state == DDS_NOT_ALIVE_NO_WRITERS_INSTANCE_STATE && !plant_done_ &&
+            !plant_interrupted_) {
           plant_error_ = true;
           plant_detail_ = "the plant lost liveliness (process gone?)";
           Event(plant_detail_);
@@ -200,11 +207,6 @@ bool SupervisorNode::WaitReady() {
     TakeStatus();
     if (plant_error_) {
       not_ready_ = "plant failed to configure: " + plant_detail_;
-      Event(not_ready_);
-      return false;
-    }
-    if (plant_interrupted_) {
-      not_ready_ = "interrupted: the plant was stopped by a signal";
       Event(not_ready_);
       return false;
     }
@@ -475,9 +477,7 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
 
 int SupervisorNode::Run() {
   wall_start_ns_ = WallNs();
-  if (!WaitReady()) {
-    return Finish(stop_ || plant_interrupted_ ? 130 : 3, stop_ ? "interrupted" : not_ready_);
-  }
+  if (!WaitReady()) return Finish(stop_ ? 130 : 3, stop_ ? "interrupted" : not_ready_);
   shoal_RunControl rc{};
   rc.run_id = run_id_;
   rc.command = shoal_RUN_START;

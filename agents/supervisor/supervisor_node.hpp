@@ -100,6 +100,7 @@ class SupervisorNode {
   };
   std::vector<InputCounts> inputs_;  // by scenario index
   std::map<int, shoal_DroneState> drone_state_;
+  std::map<int, std::string> drone_detail_;  // last status detail per drone
   std::optional<shoal_PlantStatus> plant_;
   bool plant_done_ = false, plant_error_ = false;
   bool plant_interrupted_ = false;  // the plant reported PLANT_INTERRUPTED

@@ -96,3 +96,7 @@ shoal_system_test(NAME netns_bad_requests DOMAIN 128
                   TEST test_netns.EmulatedHosts.test_bad_requests_are_refused)
 shoal_system_test(NAME systemd_unit DOMAIN 129
                   TEST test_deploy.SystemdUnit.test_unit_verifies_and_runs_the_drone)
+shoal_system_test(NAME stalled_drone DOMAIN 130 SERIAL
+                  TEST test_faults.Faults.test_a_stalled_drone_gets_zero_thrust_then_flies_on)
+shoal_system_test(NAME plant_interrupted DOMAIN 131
+                  TEST test_faults.Faults.test_a_signal_to_the_plant_is_an_interruption)

@@ -82,8 +82,11 @@ class Respawn(ShoalTestCase):
         self.kill_running_drone(run, 3, 2)
         rc = self.wait(p, 120)
         out = self.read_log("launcher.log")
-        # The second death is final: reported, and the run does not pass as ok.
-        self.assertNotEqual(rc, 0, out)
+        # The second death is final: reported, and although the supervisor
+        # completed the run (the plant zeroes a silent drone's thrust), the
+        # launcher does not pass it as ok.
+        self.assertEqual(rc, 1, out)
+        self.assertIn("supervisor exit status 0", out)
         self.assertIn("drone 3 ended early (killed by SIGKILL); starting it again in 0.5 s "
                       "(1 of 1)", out)
         self.assertIn("drone 3 ended early (killed by SIGKILL) (no respawns left)", out)
@@ -119,8 +122,9 @@ class SystemdUnit(ShoalTestCase):
         p = self.spawn(argv, "drone.log")
         self.wait_for_text(self.out / "drone.log", "waiting for run control", 20)
         p.send_signal(signal.SIGINT)
-        rc = self.wait(p, 20)
-        self.assertIn(f"SuccessExitStatus={rc}", text)
+        self.assertEqual(self.wait(p, 20), 130)
+        self.assertIn("\nSuccessExitStatus=130\n", text)
+        self.assertIn("\nKillSignal=SIGINT\n", text)
 
 
 if __name__ == "__main__":

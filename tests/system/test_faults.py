@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import signal
 import subprocess
 import sys
 import time
@@ -84,6 +85,49 @@ class Faults(ShoalTestCase):
             self.assertEqual(float(last[f"tau_applied_{axis}"]), 0.0)
         for p in self.procs:
             self.wait(p, 30)
+
+    def test_a_stalled_drone_gets_zero_thrust_then_flies_on(self) -> None:
+        # Realtime at x5: 1 s of wall time is 5 s of run time, far past the
+        # plant's 0.5 s thrust time-out.
+        scenario = scenario_variant(FORMATION, self.out / "short.yaml", {"duration_s:":
+                                                                          "duration_s: 30"})
+        drones = self.start_all()
+        sup = self.supervisor(scenario, self.out / "run", "--clock", "realtime", "--rate", "5")
+        self.wait_for_text(self.out / "run" / "events.log", " start\n", 30)
+        time.sleep(1.0)
+        drones[2].send_signal(signal.SIGSTOP)
+        time.sleep(1.0)
+        drones[2].send_signal(signal.SIGCONT)
+        self.assertEqual(self.wait(sup, 60), 0, self.read_log("supervisor.log"))
+        plant_log = self.read_log("plant.log")
+        self.assertIn("no command from drone 2 for 0.500 s: its thrust is zero until it answers "
+                      "(time-out 1 of this run)", plant_log)
+        self.assertIn("drone 2 answers again after", plant_log)
+        # In the telemetry: a stretch of at least 3 s of run time in which
+        # drone 2's applied thrust is exactly zero, and thrust again after it.
+        with open(self.out / "run" / "telemetry.csv") as f:
+            rows = [r for r in csv.DictReader(f) if r["id"] == "2"]
+        zero = [float(r["t_s"]) for r in rows
+                if all(float(r[f"tau_applied_{a}"]) == 0.0 for a in ("x", "y", "n"))]
+        self.assertGreater(len(zero), 300, "no zero-thrust stretch")
+        self.assertGreater(max(zero) - min(zero), 3.0)
+        after = [r for r in rows if float(r["t_s"]) > max(zero) + 1.0]
+        self.assertTrue(after and any(float(r["tau_applied_x"]) != 0.0 for r in after))
+        self.assertEqual(summary(self.out / "run")["collisions"], 0)
+
+    def test_a_signal_to_the_plant_is_an_interruption(self) -> None:
+        self.start_all()
+        plant = self.procs[0]
+        sup = self.supervisor(FORMATION, self.out / "run", "--clock", "realtime")
+        self.wait_for_text(self.out / "run" / "events.log", " start\n", 30)
+        time.sleep(1.0)
+        interrupt(plant)
+        self.assertEqual(self.wait(sup, 30), 130, self.read_log("supervisor.log"))
+        s = summary(self.out / "run")
+        self.assertEqual(s["result"], "interrupted")
+        self.assertEqual(s["reason"], "interrupted: the plant was stopped by a signal")
+        self.assertIn("plant: state 6 (interrupted)", (self.out / "run" / "events.log").read_text())
+        self.assertGreater(assert_csv_whole(self, self.out / "run" / "telemetry.csv"), 3 * 50)
 
     def test_a_killed_plant_ends_the_run_with_a_reason(self) -> None:
         drones = self.start_all()

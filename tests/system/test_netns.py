@@ -5,7 +5,7 @@ real (virtual) network: each namespace has only its own lo and eth0."""
 from __future__ import annotations
 
 import filecmp
-import os
+import re
 import signal
 import subprocess
 import sys
@@ -81,11 +81,15 @@ class EmulatedHosts(ShoalTestCase):
                            "--link-loss", "plant,drone-3=5")
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn("5 % loss between plant and drone-3", r.stderr)
-        dropped = int(r.stderr.split("the bridge dropped ")[1].split()[0])
-        self.assertGreater(dropped, 100)
+        m = re.search(r"the bridge dropped (\d+) packets", r.stderr)
+        self.assertIsNotNone(m, f"no drop count reported:\n{r.stderr}")
+        self.assertGreater(int(m.group(1)), 100)
         s = summary(self.out / "run")
         self.assertEqual(s["result"], "ok", s["reason"])
         self.assertLess(s["delivery"]["measurements_used_fraction"], 1.0)
+        # The loss is on drone 3's link only: it used fewer measurements.
+        used = {d["id"]: d["measurements"] for d in s["drones"]}
+        self.assertLess(used[3], min(used[1], used[2]), used)
         self.assertIsNotNone(s["converged_time_s"])
         self.assertEqual(s["collisions"], 0)
 
