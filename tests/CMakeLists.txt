@@ -25,8 +25,10 @@ add_subdirectory(sim)
 add_subdirectory(dds)
 add_subdirectory(system)
 
-# The figures script (python3-matplotlib), on synthetic run folders.
-add_test(NAME scripts:plot_run
+# The figures script (python3-matplotlib) on synthetic run folders, and the
+# swarm generator.
+add_test(NAME scripts:deploy_scripts
          COMMAND ${SHOAL_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/scripts -v)
-set_tests_properties(scripts:plot_run PROPERTIES LABELS scripts TIMEOUT 120)
+set_tests_properties(scripts:deploy_scripts PROPERTIES LABELS scripts TIMEOUT 120
+                     ENVIRONMENT "SHOAL_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
 add_subdirectory(bench)

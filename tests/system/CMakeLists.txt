@@ -100,3 +100,5 @@ shoal_system_test(NAME stalled_drone DOMAIN 130 SERIAL
                   TEST test_faults.Faults.test_a_stalled_drone_gets_zero_thrust_then_flies_on)
 shoal_system_test(NAME plant_interrupted DOMAIN 131
                   TEST test_faults.Faults.test_a_signal_to_the_plant_is_an_interruption)
+shoal_system_test(NAME swarm_30 DOMAIN 132 TIMEOUT 300
+                  TEST test_deploy.LargeSwarm.test_thirty_drones_in_lockstep_match_the_harness)

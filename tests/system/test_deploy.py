@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import filecmp
 import os
 import shutil
 import signal
@@ -93,6 +94,30 @@ class Respawn(ShoalTestCase):
         self.assertEqual(out.count("starting it again"), 1)
         self.assertTrue((run / "summary.json").is_file())
         self.assertEqual(alive_pids(f"--domain {self.domain} "), [])
+
+
+class LargeSwarm(ShoalTestCase):
+    """30 drones, 32 processes on one machine: the launcher's lockstep run is
+    the harness's flight (DDS discovery beyond the 9-participant limit of
+    unicast loopback, the plant waiting for 30 commands per step)."""
+
+    def test_thirty_drones_in_lockstep_match_the_harness(self) -> None:
+        scenario = self.out / "grid-30.yaml"
+        r = subprocess.run([sys.executable, str(SCENARIOS.parent / "scripts" / "make_swarm.py"),
+                            "--drones", "30", "--shape", "grid", "--duration", "30", "--out",
+                            str(scenario)], capture_output=True, text=True, check=False)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        run = self.launch(scenario, self.out / "run", timeout=240)
+        self.assertEqual(run.returncode, 0, run.stderr)
+        self.harness(scenario, self.out / "harness")
+        s, h = summary(self.out / "run"), summary(self.out / "harness")
+        self.assertEqual(s["result"], "ok", s["reason"])
+        self.assertEqual(len(s["drones"]), 30)
+        self.assertEqual(s["misses"], 0)
+        self.assertEqual(s["collisions"], 0)
+        self.assertEqual(s["converged_time_s"], h["converged_time_s"])
+        self.assertTrue(filecmp.cmp(self.out / "run" / "telemetry.csv",
+                                    self.out / "harness" / "telemetry.csv", shallow=False))
 
 
 class SystemdUnit(ShoalTestCase):
