@@ -22,6 +22,7 @@ add_subdirectory(channel)
 add_subdirectory(control)
 add_subdirectory(scenario)
 add_subdirectory(sim)
+add_subdirectory(alloc)
 add_subdirectory(dds)
 add_subdirectory(system)
 

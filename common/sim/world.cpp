@@ -81,7 +81,10 @@ namespace {
 template <typename T, typename F>
 void TakeDue(std::vector<T>& queue, double t, F&& deliver) {
   constexpr double kSlack = 1e-9;
-  std::stable_sort(queue.begin(), queue.end(), [](const T& a, const T& b) {
+  // (at, seq) is a total order (seq is unique), so std::sort gives the one
+  // order a stable sort would, and unlike std::stable_sort it never
+  // allocates a buffer: the plant's step stays allocation-free.
+  std::sort(queue.begin(), queue.end(), [](const T& a, const T& b) {
     return a.at < b.at || (a.at == b.at && a.seq < b.seq);
   });
   size_t k = 0;

@@ -8,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "channel/channel.hpp"
 #include "control/consensus.hpp"
 #include "control/onboard_controller.hpp"
 #include "scenario/onboard_config.hpp"
@@ -113,6 +114,25 @@ void BM_CareSolve(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_CareSolve);
+
+// One sample through a link model with everything on: Gilbert-Elliott bursts
+// (10 % loss, bursts of 3), 50 ms delay, 20 ms jitter with reordering, a
+// 20 Hz rate limit offered at 100 Hz.
+void BM_ChannelLinkSample(benchmark::State& state) {
+  channel::LinkSpec spec;
+  spec.delay_s = 0.05;
+  spec.jitter_s = 0.02;
+  spec.reorder = true;
+  spec.rate_hz = 20.0;
+  spec.loss = {0.1, 3.0};
+  channel::Link link(spec, 42);
+  double t = 0.0;
+  for (auto _ : state) {
+    t += 0.01;
+    benchmark::DoNotOptimize(link.Offer(t));
+  }
+}
+BENCHMARK(BM_ChannelLinkSample);
 
 }  // namespace
 
