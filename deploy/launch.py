@@ -31,6 +31,7 @@ import argparse
 import contextlib
 import ctypes
 import datetime
+import json
 import os
 import random
 import signal
@@ -83,6 +84,33 @@ class Child:
     respawns: int = 0                 # times started again
     respawn_at: float | None = None   # monotonic time of the next start
     exits: list[str] = field(default_factory=list)  # how earlier processes ended
+    cpu_s: float = 0.0         # CPU time (user + system) of this process so far
+    cpu_before_s: float = 0.0  # of its earlier incarnations (respawns)
+    peak_rss_kb: int = 0       # the largest resident set seen (VmHWM), any incarnation
+
+    def sample(self) -> None:
+        """Reads CPU time and peak RSS from /proc; also from a process that
+        has exited but is not reaped yet (waitid WNOWAIT), so the last CPU
+        figure is exact. Call before anything that may reap the process."""
+        p = self.proc
+        if p is None or p.returncode is not None:
+            return
+        try:
+            os.waitid(os.P_PID, p.pid, os.WEXITED | os.WNOHANG | os.WNOWAIT)
+            with open(f"/proc/{p.pid}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            ticks = os.sysconf("SC_CLK_TCK")
+            self.cpu_s = (int(fields[11]) + int(fields[12])) / ticks
+            with open(f"/proc/{p.pid}/status") as f:
+                for line in f:
+                    if line.startswith("VmHWM:"):
+                        self.peak_rss_kb = max(self.peak_rss_kb, int(line.split()[1]))
+        except (OSError, ChildProcessError, ValueError, IndexError):
+            pass
+
+    def poll(self):
+        self.sample()
+        return self.proc.poll()
 
     def describe_exit(self) -> str:
         rc = self.proc.returncode if self.proc else None
@@ -290,6 +318,8 @@ class Launcher:
         if now >= c.respawn_at:
             c.respawn_at = None
             c.respawns += 1
+            c.cpu_before_s += c.cpu_s
+            c.cpu_s = 0.0
             with open(c.log_path, "ab") as log:
                 log.write(f"--- shoal-launch: started again ({c.respawns} of "
                           f"{self.args.respawn}) after {c.exits[-1]} ---\n".encode())
@@ -406,6 +436,25 @@ class Launcher:
                 print(f"shoal-launch: the bridge dropped {dropped} packets", file=sys.stderr)
         return code
 
+    def write_process_stats(self, out: Path) -> None:
+        """logs/processes.json: CPU time and peak RSS of every process, and a line."""
+        rows = [{"name": c.name, "cpu_s": round(c.cpu_before_s + c.cpu_s, 3),
+                 "peak_rss_mb": round(c.peak_rss_kb / 1024, 2), "exit": c.describe_exit(),
+                 "respawns": c.respawns} for c in self.children]
+        try:
+            (out / "logs" / "processes.json").write_text(json.dumps(rows, indent=1) + "\n")
+        except OSError as e:
+            print(f"shoal-launch: cannot write processes.json: {e}", file=sys.stderr)
+        drones = [r for r in rows if r["name"].startswith("drone")]
+        parts = [f"{r['name']} {r['cpu_s']:.2f} s {r['peak_rss_mb']:.1f} MB" for r in rows
+                 if not r["name"].startswith("drone")]
+        if drones:
+            cpu = [r["cpu_s"] for r in drones]
+            rss = [r["peak_rss_mb"] for r in drones]
+            parts.append(f"{len(drones)} drones {min(cpu):.2f}-{max(cpu):.2f} s "
+                         f"{min(rss):.1f}-{max(rss):.1f} MB")
+        print(f"shoal-launch: CPU time, peak RSS: {'; '.join(parts)}", file=sys.stderr)
+
     def wrap(self, host: str, argv: list[str]) -> list[str]:
         return self.hosts.wrap(host, argv) if self.hosts is not None else argv
 
@@ -442,9 +491,9 @@ class Launcher:
 
     def supervise(self, out: Path) -> int:
         # Until the supervisor ends, report any other process that ends.
-        while self.supervisor.proc.poll() is None:
+        while self.supervisor.poll() is None:
             for c in self.children:
-                if c.proc.poll() is not None and not c.reported and not self.maybe_respawn(c):
+                if c.poll() is not None and not c.reported and not self.maybe_respawn(c):
                     self.report_exit(c)
             time.sleep(0.1)
         for t in self.supervisor.tee_threads:
@@ -452,10 +501,10 @@ class Launcher:
 
         # The supervisor sent STOP: the others leave by themselves, or are made to.
         deadline = time.monotonic() + EXIT_GRACE_S
-        stragglers = [c for c in self.children if c.proc.poll() is None]
+        stragglers = [c for c in self.children if c.poll() is None]
         while stragglers and time.monotonic() < deadline:
             time.sleep(0.05)
-            stragglers = [c for c in stragglers if c.proc.poll() is None]
+            stragglers = [c for c in stragglers if c.poll() is None]
         for c in stragglers:
             print(f"shoal-launch: {c.name} still running {EXIT_GRACE_S:.0f} s after the "
                   f"supervisor ended, terminating it", file=sys.stderr, flush=True)
@@ -477,6 +526,7 @@ class Launcher:
                                                  and c.proc.returncode not in (0, 130))):
                 crashed = True
 
+        self.write_process_stats(out)
         code = self.supervisor.proc.returncode
         summary = out / "summary.json"
         figures = sorted(out.glob("*.png"))

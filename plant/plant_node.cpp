@@ -76,6 +76,11 @@ void PlantNode::PublishStatus(shoal_PlantState state, const std::string& detail)
                          ? 0.0
                          : *std::max_element(latencies_us_.begin(), latencies_us_.end());
   s.late_commands = static_cast<std::int32_t>(late_);
+  s.start_lateness_p99_us = Percentile(start_lateness_us_, 0.99);
+  s.start_lateness_max_us =
+      start_lateness_us_.empty()
+          ? 0.0
+          : *std::max_element(start_lateness_us_.begin(), start_lateness_us_.end());
   const dds_return_t rc = status_.Write(s);
   if (rc < 0) spdlog::warn("PlantStatus write failed: {}", dds::RetcodeText(rc));
 }
@@ -137,6 +142,8 @@ bool PlantNode::Configure(const shoal_RunControl& rc) {
   }
   latencies_us_.clear();
   latencies_us_.reserve(scenario_->Steps() * drones_.size());
+  start_lateness_us_.clear();
+  start_lateness_us_.reserve(scenario_->Steps());
   misses_ = late_ = 0;
   spdlog::info("run {:#x}: configured {} ({} vehicles, {} steps, {} clock), ready", run_id_,
                scenario_->name, drones_.size(), scenario_->Steps(),
@@ -332,6 +339,7 @@ int PlantNode::Run() {
       while (WallNs() < start && !stop_) {
         std::this_thread::sleep_for(std::chrono::nanoseconds(start - WallNs()));
       }
+      start_lateness_us_.push_back(static_cast<double>(WallNs() - start) * 1e-3);
       // Commands must arrive within the first half of the period to act in it.
       window_end = start + static_cast<std::int64_t>(0.5 * period_wall_s * 1e9);
     }

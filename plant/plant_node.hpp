@@ -95,6 +95,7 @@ class PlantNode {
   std::vector<std::pair<int, AcousticMessage>> acoustic_inbox_;
   long misses_ = 0, late_ = 0;
   std::vector<double> latencies_us_;
+  std::vector<double> start_lateness_us_;  // realtime: step start - its schedule (us)
   Measurement m_;
   dds::Sample<shoal_Measurement> wire_;
   dds::Sample<shoal_GroundTruth> truth_sample_;

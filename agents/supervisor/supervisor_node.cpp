@@ -437,6 +437,8 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
                               {"p99", plant_->latency_p99_us},
                               {"max", plant_->latency_max_us},
                               {"samples", plant_->latency_samples}};
+      s["step_start_lateness_us"] = {{"p99", plant_->start_lateness_p99_us},
+                                     {"max", plant_->start_lateness_max_us}};
       s["late_commands"] = plant_->late_commands;
     }
   }

@@ -1,0 +1,226 @@
+#!/usr/bin/python3
+"""shoal-bench: the system benchmarks, beside the DDS floor, in one table.
+
+    deploy/bench.py [--sizes 3,10,30] [--realtime-s 60] [--out DIR]
+
+Runs, one after the other on this machine (real processes over Cyclone DDS on
+loopback, through the launcher):
+  1. ddsperf ping/pong (Cyclone's own tool): one-way latency, the floor of
+     one DDS hop (it prints round trip / 2);
+  2. lockstep: the paper's formation mission (220 s, 3 drones), then a grid
+     of N drones for each size (deploy/scripts/make_swarm.py, 30 s): wall
+     time per control step and real-time factor;
+  3. realtime at 100 Hz (rate 1) for each size: loop latency (measurement
+     published -> its command at the plant) p50/p99/max, how late the steps
+     started against their schedule (p99/max), commands that missed their
+     window;
+  4. ddsperf again, so the floor is seen before and after;
+and prints one table with CPU time and peak RSS per process and the ratios
+"lockstep step / ddsperf round trip" and "loop latency p99 / ddsperf one-way
+p99". Everything it ran stays in the output folder (bench.json, every run
+folder). Figures are this machine's, in this invocation: compare ratios, not
+numbers from elsewhere.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import re
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+LAUNCHER = ROOT / "deploy" / "launch.py"
+MAKE_SWARM = ROOT / "deploy" / "scripts" / "make_swarm.py"
+PAPER = ROOT / "deploy" / "scenarios" / "paper-formation.yaml"
+DDS_CONFIG = ROOT / "deploy" / "cyclonedds-loopback.xml"
+LOCKSTEP_S = 30.0
+PING_S = 6
+
+
+class BenchError(Exception):
+    pass
+
+
+def ddsperf(domain: int, seconds: int) -> dict:
+    """One-way latency from ddsperf ping/pong (12-byte samples), seconds 2.. of the run."""
+    env = dict(os.environ, CYCLONEDDS_URI=f"file://{DDS_CONFIG}")
+    pong = subprocess.Popen(["ddsperf", "-i", str(domain), "pong"], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        r = subprocess.run(["ddsperf", "-i", str(domain), "-D", str(seconds), "ping"], env=env,
+                           capture_output=True, text=True, timeout=seconds + 30, check=False)
+    finally:
+        pong.terminate()
+        pong.wait(timeout=10)
+    p50, p99 = [], []
+    for line in r.stdout.splitlines():
+        m = re.search(r"size 12 .* 50% ([0-9.]+)us .* 99% ([0-9.]+)us", line)
+        if m:
+            p50.append(float(m.group(1)))
+            p99.append(float(m.group(2)))
+    if len(p50) < 2:
+        raise BenchError(f"ddsperf printed no latency figures:\n{r.stdout}{r.stderr}")
+    p50, p99 = p50[1:], p99[1:]  # the first second includes discovery
+    one_way_p50 = statistics.median(p50)
+    return {"one_way_p50_us": one_way_p50, "one_way_p99_us": statistics.median(p99),
+            "round_trip_us": 2 * one_way_p50, "seconds": len(p50)}
+
+
+def launch(scenario: Path, out: Path, domain: int, bin_dir: Path, *args: str) -> dict:
+    r = subprocess.run([sys.executable, str(LAUNCHER), str(scenario), "--out", str(out),
+                        "--domain", str(domain), "--bin-dir", str(bin_dir), "--no-plot",
+                        "--quiet", *args], capture_output=True, text=True, check=False,
+                       env=dict(os.environ, CYCLONEDDS_URI=f"file://{DDS_CONFIG}"))
+    summary = out / "summary.json"
+    if not summary.is_file():
+        raise BenchError(f"{scenario.name}: no summary (exit {r.returncode}):\n{r.stderr}")
+    s = json.loads(summary.read_text())
+    s["_exit"] = r.returncode
+    s["_processes"] = json.loads((out / "logs" / "processes.json").read_text())
+    return s
+
+
+def swarm(n: int, seconds: float, folder: Path) -> Path:
+    path = folder / f"grid-{n}.yaml"
+    subprocess.run([sys.executable, str(MAKE_SWARM), "--drones", str(n), "--shape", "grid",
+                    "--duration", f"{seconds:g}", "--out", str(path)], check=True)
+    return path
+
+
+def proc_figures(s: dict) -> dict:
+    procs = s["_processes"]
+    drones = [p for p in procs if p["name"].startswith("drone")]
+    by = {p["name"]: p for p in procs}
+    return {"plant_cpu_s": by["plant"]["cpu_s"], "plant_rss_mb": by["plant"]["peak_rss_mb"],
+            "supervisor_cpu_s": by["supervisor"]["cpu_s"],
+            "supervisor_rss_mb": by["supervisor"]["peak_rss_mb"],
+            "drone_cpu_s_max": max(p["cpu_s"] for p in drones),
+            "drone_rss_mb_max": max(p["peak_rss_mb"] for p in drones)}
+
+
+def main(argv: list[str]) -> int:
+    p = argparse.ArgumentParser(prog="shoal-bench", description=__doc__.split("\n\n")[0])
+    p.add_argument("--sizes", default="3,10,30", help="swarm sizes (default 3,10,30)")
+    p.add_argument("--realtime-s", type=float, default=60.0,
+                   help="simulated (= wall) seconds of each realtime run (default 60)")
+    p.add_argument("--out", type=Path, help="output folder (default runs/bench-<date>-<time>)")
+    p.add_argument("--domain", type=int, default=98, help="DDS domain for the runs (and "
+                   "domain - 1 for ddsperf; default 98)")
+    p.add_argument("--bin-dir", type=Path, default=ROOT / "build" / "bin")
+    a = p.parse_args(argv)
+    try:
+        sizes = [int(x) for x in a.sizes.split(",")]
+    except ValueError:
+        p.error(f"--sizes {a.sizes!r}: a comma-separated list of drone counts")
+    if any(not 2 <= n <= 100 for n in sizes):
+        p.error(f"--sizes {a.sizes}: every size must be within 2-100")
+    if not 5.0 <= a.realtime_s <= 3600.0:
+        p.error(f"--realtime-s {a.realtime_s}: must be within 5-3600")
+    if not 1 <= a.domain <= 232:
+        p.error(f"--domain {a.domain}: must be within 1-232")
+    for tool in ("ddsperf",):
+        if subprocess.run(["which", tool], capture_output=True).returncode != 0:
+            p.error(f"{tool} is not installed (deploy/setup.sh installs cyclonedds-tools)")
+    out = a.out or Path("runs") / f"bench-{datetime.datetime.now():%Y%m%d-%H%M%S}"
+    out = out.resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    bin_dir = a.bin_dir.resolve()
+    res: dict = {"machine": {"cpus": os.cpu_count(), "kernel": platform.release(),
+                             "python": platform.python_version()},
+                 "started": datetime.datetime.now().isoformat(timespec="seconds")}
+
+    def note(msg: str) -> None:
+        print(f"shoal-bench: {msg}", file=sys.stderr, flush=True)
+
+    try:
+        note(f"ddsperf ping/pong, {PING_S} s")
+        res["ddsperf_before"] = ddsperf(a.domain - 1, PING_S)
+        note("lockstep, the paper's formation mission (220 s)")
+        s = launch(PAPER, out / "lockstep-paper", a.domain, bin_dir)
+        res["lockstep"] = [{"case": "paper formation (3)", "drones": 3, **lockstep_row(s)}]
+        for n in sizes:
+            note(f"lockstep, {n} drones ({LOCKSTEP_S:g} s)")
+            s = launch(swarm(n, LOCKSTEP_S, out), out / f"lockstep-{n}", a.domain, bin_dir)
+            res["lockstep"].append({"case": f"grid {n}", "drones": n, **lockstep_row(s)})
+        res["realtime"] = []
+        for n in sizes:
+            note(f"realtime at 100 Hz, {n} drones ({a.realtime_s:g} s)")
+            s = launch(swarm(n, a.realtime_s, out), out / f"realtime-{n}", a.domain, bin_dir,
+                       "--clock", "realtime")
+            res["realtime"].append({"case": f"grid {n}", "drones": n, **realtime_row(s)})
+        note(f"ddsperf ping/pong again, {PING_S} s")
+        res["ddsperf_after"] = ddsperf(a.domain - 1, PING_S)
+    except BenchError as e:
+        print(f"shoal-bench: {e}", file=sys.stderr)
+        (out / "bench.json").write_text(json.dumps(res, indent=1) + "\n")
+        return 1
+    (out / "bench.json").write_text(json.dumps(res, indent=1) + "\n")
+    print(table(res))
+    note(f"everything in {out}")
+    return 0
+
+
+def lockstep_row(s: dict) -> dict:
+    steps = s["steps"]
+    return {"result": s["result"], "steps": steps, "wall_s": s["wall_time_s"],
+            "step_us": s["wall_time_s"] / steps * 1e6, "rtf": s["real_time_factor"],
+            "misses": s["misses"], **proc_figures(s)}
+
+
+def realtime_row(s: dict) -> dict:
+    lat = s.get("loop_latency_us") or {}
+    late = s.get("step_start_lateness_us") or {}
+    return {"result": s["result"], "steps": s["steps"], "lat_p50_us": lat.get("p50"),
+            "lat_p99_us": lat.get("p99"), "lat_max_us": lat.get("max"),
+            "start_late_p99_us": late.get("p99"), "start_late_max_us": late.get("max"),
+            "late_commands": s.get("late_commands"), "misses": s["misses"],
+            "in_time": (s.get("delivery") or {}).get("commands_in_time_fraction"),
+            **proc_figures(s)}
+
+
+def table(res: dict) -> str:
+    b, e = res["ddsperf_before"], res["ddsperf_after"]
+    rtt = statistics.mean([b["round_trip_us"], e["round_trip_us"]])
+    ow99 = statistics.mean([b["one_way_p99_us"], e["one_way_p99_us"]])
+    lines = [
+        f"DDS floor (ddsperf ping/pong, 12 B, loopback): one-way p50 {b['one_way_p50_us']:.1f} / "
+        f"{e['one_way_p50_us']:.1f} us, p99 {b['one_way_p99_us']:.1f} / {e['one_way_p99_us']:.1f}"
+        f" us (before / after); round trip {rtt:.1f} us",
+        "",
+        "| lockstep | drones | steps | wall s | step us | step / RTT | x real time | plant CPU s "
+        "| drone CPU s (max) | drone RSS MB (max) | result |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in res["lockstep"]:
+        lines.append(f"| {r['case']} | {r['drones']} | {r['steps']} | {r['wall_s']:.2f} | "
+                     f"{r['step_us']:.0f} | {r['step_us'] / rtt:.1f} | {r['rtf']:.1f} | "
+                     f"{r['plant_cpu_s']:.2f} | {r['drone_cpu_s_max']:.2f} | "
+                     f"{r['drone_rss_mb_max']:.1f} | {r['result']} |")
+    lines += [
+        "",
+        "| realtime 100 Hz | drones | steps | latency p50 us | p99 us | max us | p99 / one-way p99 "
+        "| step start late p99 / max us | late commands | in time | plant CPU s | drone RSS MB "
+        "(max) | result |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in res["realtime"]:
+        f = lambda v, fmt="{:.0f}": "-" if v is None else fmt.format(v)  # noqa: E731
+        ratio = "-" if r["lat_p99_us"] is None else f"{r['lat_p99_us'] / ow99:.1f}"
+        lines.append(f"| {r['case']} | {r['drones']} | {r['steps']} | {f(r['lat_p50_us'])} | "
+                     f"{f(r['lat_p99_us'])} | {f(r['lat_max_us'])} | {ratio} | "
+                     f"{f(r['start_late_p99_us'])} / {f(r['start_late_max_us'])} | "
+                     f"{r['late_commands']} | {f(r['in_time'], '{:.4f}')} | "
+                     f"{r['plant_cpu_s']:.2f} | {r['drone_rss_mb_max']:.1f} | {r['result']} |")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
