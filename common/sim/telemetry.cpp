@@ -55,8 +55,8 @@ TelemetryRow TruthOnlyRow(std::uint64_t step, double t_s, int id, const VehicleS
 void TelemetryWriter::Write(const TelemetryRow& r) {
   fmt::memory_buffer b;
   auto it = std::back_inserter(b);
-  auto v3 = [&it](const Vector3d& v) { fmt::format_to(it, ",{:.17g},{:.17g},{:.17g}", v[0], v[1], v[2]); };
-  fmt::format_to(it, "{:.17g},{},{}", r.t_s, r.step, r.id);
+  auto v3 = [&it](const Vector3d& v) { fmt::format_to(it, ",{},{},{}", v[0], v[1], v[2]); };
+  fmt::format_to(it, "{},{},{}", r.t_s, r.step, r.id);
   v3(r.truth.eta);
   v3(r.truth.nu);
   v3(r.out.tau);
@@ -65,8 +65,8 @@ void TelemetryWriter::Write(const TelemetryRow& r) {
   v3(r.out.terms.u_nn);
   v3(r.out.terms.u_r);
   v3(r.out.terms.u_ca);
-  for (int k = 0; k < 6; ++k) fmt::format_to(it, ",{:.17g}", r.out.terms.e[k]);
-  fmt::format_to(it, ",{:.17g},{:.17g},{:.17g},{:.17g},{},{},{:.17g}\n", r.out.terms.c,
+  for (int k = 0; k < 6; ++k) fmt::format_to(it, ",{}", r.out.terms.e[k]);
+  fmt::format_to(it, ",{},{},{},{},{},{},{}\n", r.out.terms.c,
                  r.out.terms.w_norm, r.out.terms.s, r.out.formation_scale,
                  r.out.detour_active ? 1 : 0, r.out.mode, r.out.oldest_observation_age_s);
   std::fwrite(b.data(), 1, b.size(), f_);
