@@ -102,3 +102,6 @@ shoal_system_test(NAME plant_interrupted DOMAIN 131
                   TEST test_faults.Faults.test_a_signal_to_the_plant_is_an_interruption)
 shoal_system_test(NAME swarm_30 DOMAIN 132 TIMEOUT 300
                   TEST test_deploy.LargeSwarm.test_thirty_drones_in_lockstep_match_the_harness)
+# The benchmark command (domain and domain - 1 for ddsperf).
+shoal_system_test(NAME bench_smoke DOMAIN 134 TIMEOUT 300 SERIAL
+                  TEST test_bench.Bench.test_a_small_bench_prints_every_row)

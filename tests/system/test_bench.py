@@ -1,0 +1,42 @@
+"""deploy/bench.py runs every part and prints one table (figures are not judged:
+benchmarks print their numbers; this checks that they are all there)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import unittest
+
+from shoal_system import SOURCE, ShoalTestCase
+
+BENCH = SOURCE / "deploy" / "bench.py"
+
+
+class Bench(ShoalTestCase):
+    def test_a_small_bench_prints_every_row(self) -> None:
+        r = subprocess.run([sys.executable, str(BENCH), "--sizes", "3", "--realtime-s", "5",
+                            "--out", str(self.out / "bench"), "--domain", str(self.domain),
+                            "--bin-dir", str(self.bin)], capture_output=True, text=True,
+                           timeout=240, check=False)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("DDS floor (ddsperf ping/pong, 12 B, loopback): one-way p50", r.stdout)
+        rows = [l for l in r.stdout.splitlines() if l.startswith("| ") and "---" not in l]
+        self.assertEqual(len(rows), 2 + 3)  # two headers, paper + grid 3, realtime grid 3
+        for row in rows[1:3] + rows[4:]:
+            self.assertTrue(row.rstrip().endswith("| ok |"), row)
+        res = json.loads((self.out / "bench" / "bench.json").read_text())
+        self.assertGreater(res["ddsperf_before"]["round_trip_us"], 0.0)
+        self.assertGreater(res["lockstep"][0]["rtf"], 1.0)
+        rt = res["realtime"][0]
+        self.assertEqual(rt["steps"], 500)
+        self.assertGreater(rt["lat_p50_us"], 0.0)
+        self.assertGreater(rt["drone_rss_mb_max"], 1.0)
+        r = subprocess.run([sys.executable, str(BENCH), "--sizes", "3,x"], capture_output=True,
+                           text=True, check=False)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("--sizes '3,x'", r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
