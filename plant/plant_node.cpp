@@ -21,11 +21,28 @@ std::chrono::nanoseconds Seconds(double s) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
 }
 
-double Percentile(std::vector<double> v, double q) {
+/// The q-quantile of v (reordered).
+double QuantileInPlace(std::vector<double>& v, double q) {
   if (v.empty()) return 0.0;
   const size_t k = static_cast<size_t>(std::min<double>(v.size() - 1, q * (v.size() - 1) + 0.5));
   std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
   return v[k];
+}
+
+/// The q-quantile of values[from, end): through `scratch` (reserved for a
+/// status period at configuration, so no allocation in the loop) while
+/// running, in place once the run is over (from == 0).
+double Percentile(std::vector<double>& values, size_t from, double q,
+                  std::vector<double>& scratch) {
+  if (from >= values.size()) return 0.0;
+  if (from == 0) return QuantileInPlace(values, q);
+  scratch.assign(values.begin() + static_cast<long>(from), values.end());
+  return QuantileInPlace(scratch, q);
+}
+
+double Max(const std::vector<double>& values, size_t from) {
+  return from >= values.size() ? 0.0 : *std::max_element(values.begin() + static_cast<long>(from),
+                                                         values.end());
 }
 
 }  // namespace
@@ -69,18 +86,23 @@ void PlantNode::PublishStatus(shoal_PlantState state, const std::string& detail)
   std::strncpy(s.detail, detail.c_str(), sizeof(s.detail) - 1);
   s.lost_drones = static_cast<std::int32_t>(
       std::count_if(drones_.begin(), drones_.end(), [](const Drone& d) { return d.lost; }));
+  // While running, the figures of the last status period only: a quantile of
+  // the whole run so far would cost O(run) every second inside the
+  // realtime loop. Every other status (the final one) covers the whole run.
+  const bool period_only = state == shoal_PLANT_RUNNING && world_ && world_->step() > 0;
+  const size_t lat_from = period_only ? status_latency_from_ : 0;
+  const size_t late_from = period_only ? status_lateness_from_ : 0;
   s.latency_samples = static_cast<std::int64_t>(latencies_us_.size());
-  s.latency_p50_us = Percentile(latencies_us_, 0.50);
-  s.latency_p99_us = Percentile(latencies_us_, 0.99);
-  s.latency_max_us = latencies_us_.empty()
-                         ? 0.0
-                         : *std::max_element(latencies_us_.begin(), latencies_us_.end());
+  s.latency_p50_us = Percentile(latencies_us_, lat_from, 0.50, scratch_);
+  s.latency_p99_us = Percentile(latencies_us_, lat_from, 0.99, scratch_);
+  s.latency_max_us = Max(latencies_us_, lat_from);
   s.late_commands = static_cast<std::int32_t>(late_);
-  s.start_lateness_p99_us = Percentile(start_lateness_us_, 0.99);
-  s.start_lateness_max_us =
-      start_lateness_us_.empty()
-          ? 0.0
-          : *std::max_element(start_lateness_us_.begin(), start_lateness_us_.end());
+  s.start_lateness_p99_us = Percentile(start_lateness_us_, late_from, 0.99, scratch_);
+  s.start_lateness_max_us = Max(start_lateness_us_, late_from);
+  if (period_only) {
+    status_latency_from_ = latencies_us_.size();
+    status_lateness_from_ = start_lateness_us_.size();
+  }
   const dds_return_t rc = status_.Write(s);
   if (rc < 0) spdlog::warn("PlantStatus write failed: {}", dds::RetcodeText(rc));
 }
@@ -144,6 +166,13 @@ bool PlantNode::Configure(const shoal_RunControl& rc) {
   latencies_us_.reserve(scenario_->Steps() * drones_.size());
   start_lateness_us_.clear();
   start_lateness_us_.reserve(scenario_->Steps());
+  // A status period (about 1 s of wall time) of samples, twice over.
+  scratch_.clear();
+  const double steps_per_wall_s = rate_factor_ / world_->control_period();
+  scratch_.reserve(std::min<std::size_t>(
+      scenario_->Steps() * drones_.size(),
+      static_cast<std::size_t>(2.0 * steps_per_wall_s + 16.0) * drones_.size()));
+  status_latency_from_ = status_lateness_from_ = 0;
   misses_ = late_ = 0;
   spdlog::info("run {:#x}: configured {} ({} vehicles, {} steps, {} clock), ready", run_id_,
                scenario_->name, drones_.size(), scenario_->Steps(),

@@ -96,6 +96,8 @@ class PlantNode {
   long misses_ = 0, late_ = 0;
   std::vector<double> latencies_us_;
   std::vector<double> start_lateness_us_;  // realtime: step start - its schedule (us)
+  std::vector<double> scratch_;            // for quantiles, reserved at configuration
+  size_t status_latency_from_ = 0, status_lateness_from_ = 0;  // since the last RUNNING status
   Measurement m_;
   dds::Sample<shoal_Measurement> wire_;
   dds::Sample<shoal_GroundTruth> truth_sample_;
