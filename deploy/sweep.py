@@ -85,6 +85,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--domain-base", type=int, default=DOMAIN_BASE,
                    help=f"worker k runs on DDS domain base + k (default {DOMAIN_BASE})")
     p.add_argument("--run-timeout-s", type=float, default=600.0, help="per run, wall clock")
+    p.add_argument("--retries", type=int, default=2,
+                   help="runs again a point the machine failed (no summary, a lockstep miss, "
+                        "a time-out) up to this many times (default 2)")
     p.add_argument("--no-plot", action="store_true", help="do not draw the figures")
     a = p.parse_args(argv)
     a.predictions = [x.strip() for x in a.predictions.split(",") if x.strip()]
@@ -100,6 +103,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     for b in a.bursts:
         if b != 0.0 and b < 1.0:
             p.error(f"--bursts: {b} must be 0 (independent) or at least 1")
+    if not 0 <= a.retries <= 10:
+        p.error(f"--retries {a.retries}: must be within 0-10")
     if not 1 <= a.jobs <= 64:
         p.error(f"--jobs {a.jobs}: must be within 1-64")
     if not 0 <= a.domain_base <= 232 - a.jobs:
@@ -168,6 +173,23 @@ def done_points(results: Path) -> set[str]:
     return {r["point"] for r in rows if r.get("point") and r.get("result") in ("ok", "failed")}
 
 
+def ended_by_signal(why: str) -> bool:
+    """Whether an attempt ended by a signal (the launcher's 130 or a kill)."""
+    return "(exit 130)" in why or "(exit -2)" in why or "(exit -15)" in why
+
+
+def plant_warning(run: Path) -> str:
+    """The plant's first warning or error of a run, to say what went wrong."""
+    try:
+        with open(run / "logs" / "plant.log", errors="replace") as f:
+            for line in f:
+                if "[warning]" in line or "[error]" in line:
+                    return f"; plant: {line.strip()}"
+    except OSError:
+        pass
+    return ""
+
+
 class Sweep:
     def __init__(self, a: argparse.Namespace):
         self.a = a
@@ -179,6 +201,8 @@ class Sweep:
         self.total = 0
         self.t0 = time.monotonic()
         self.failed_to_run = 0
+        self.retried = 0
+        self.stopping = False
 
     def append(self, row: dict) -> None:
         with self.lock:
@@ -200,59 +224,79 @@ class Sweep:
                   end="" if tty else "\n", file=sys.stderr, flush=True)
 
     def run_point(self, p: dict, base_text: str) -> None:
+        """Runs one point, again up to --retries times if the machine failed it.
+
+        A failed attempt's run folder is kept beside the point's (as
+        <point>.failed-<n>) with its logs, for the post-mortem.
+        """
         with self.lock:
             domain = self.free_domains.pop()
         try:
-            scen = self.out / "scenarios" / f"{p['point']}.yaml"
-            scen.write_text(variant(base_text, p, self.a.duration_s))
-            run = self.out / "runs" / p["point"]
-            shutil.rmtree(run, ignore_errors=True)  # never read an earlier attempt's summary
+            for attempt in range(1, self.a.retries + 2):
+                why = self.attempt(p, base_text, domain)
+                if why is None:
+                    return
+                run = self.out / "runs" / p["point"]
+                kept = run.with_name(f"{p['point']}.failed-{attempt}")
+                shutil.rmtree(kept, ignore_errors=True)
+                if run.exists():
+                    run.rename(kept)
+                # Never again after Ctrl-C: an interrupted run is the user's stop.
+                last = (attempt == self.a.retries + 1 or self.stopping or
+                        why.startswith("interrupted") or ended_by_signal(why))
+                with self.lock:
+                    self.retried += 0 if last else 1
+                    self.failed_to_run += 1 if last else 0
+                print(f"\nshoal-sweep: {p['point']}: {why}; "
+                      f"{'not a result, not recorded' if last else 'running it again'} "
+                      f"(attempt {attempt} of {self.a.retries + 1}, logs in {kept})",
+                      file=sys.stderr, flush=True)
+                if last:
+                    return
+        finally:
+            with self.lock:
+                self.free_domains.append(domain)
+
+    def attempt(self, p: dict, base_text: str, domain: int) -> str | None:
+        """One run of a point: None when it gave a result (recorded), else why not."""
+        scen = self.out / "scenarios" / f"{p['point']}.yaml"
+        scen.write_text(variant(base_text, p, self.a.duration_s))
+        run = self.out / "runs" / p["point"]
+        shutil.rmtree(run, ignore_errors=True)  # never read an earlier attempt's summary
+        try:
             r = subprocess.run(
                 [sys.executable, str(LAUNCHER), str(scen), "--out", str(run), "--domain",
                  str(domain), "--bin-dir", str(self.a.bin_dir), "--no-plot", "--quiet",
                  "--clock", "lockstep"],
                 capture_output=True, text=True, timeout=self.a.run_timeout_s, check=False,
                 preexec_fn=_stop_with_parent)
-            row = dict(p)
-            try:
-                s = json.loads((run / "summary.json").read_text())
-            except (OSError, ValueError):
-                # The run did not get as far as a summary: not a result, so not
-                # recorded; a later sweep tries it again.
-                with self.lock:
-                    self.failed_to_run += 1
-                tail = (r.stderr or r.stdout).strip().splitlines()[-1:] or ["no output"]
-                print(f"\nshoal-sweep: {p['point']}: no summary (exit {r.returncode}): "
-                      f"{tail[0]}", file=sys.stderr, flush=True)
-                return
-            for k in COLUMNS:
-                if k in s and k not in row:
-                    row[k] = s[k]
-            row["diverged_at_s"] = s["diverged"]["time_s"] if s.get("diverged") else ""
-            row["result"] = s.get("result", "failed")
-            row["reason"] = s.get("reason", "")
-            # Only outcomes of the flight are results: completed (ok, or failed
-            # by a collision) or diverged. A run interrupted, or failed for a
-            # reason of the machine (not ready, a plant error, a lockstep miss
-            # under load), is not recorded and a later sweep runs it again.
-            outcome = (row["result"] == "ok" or s.get("diverged") is not None or
-                       (row["result"] == "failed" and s.get("collisions", 0) > 0 and
-                        s.get("misses", 0) == 0 and s.get("reason", "").endswith("collision(s)")))
-            if s.get("run_id") is None or not outcome:
-                with self.lock:
-                    self.failed_to_run += 1
-                print(f"\nshoal-sweep: {p['point']}: {row['result']} ({row['reason']}): not a "
-                      f"result, not recorded", file=sys.stderr, flush=True)
-                return
-            self.append(row)
         except subprocess.TimeoutExpired:
-            with self.lock:
-                self.failed_to_run += 1
-            print(f"\nshoal-sweep: {p['point']}: still running after {self.a.run_timeout_s} s, "
-                  f"given up (not recorded)", file=sys.stderr, flush=True)
-        finally:
-            with self.lock:
-                self.free_domains.append(domain)
+            return f"still running after {self.a.run_timeout_s} s, given up"
+        row = dict(p)
+        try:
+            s = json.loads((run / "summary.json").read_text())
+        except (OSError, ValueError):
+            # The run did not get as far as a summary: not a result.
+            tail = (r.stderr or r.stdout).strip().splitlines()[-1:] or ["no output"]
+            return f"no summary (exit {r.returncode}): {tail[0]}"
+        for k in COLUMNS:
+            if k in s and k not in row:
+                row[k] = s[k]
+        row["diverged_at_s"] = s["diverged"]["time_s"] if s.get("diverged") else ""
+        row["result"] = s.get("result", "failed")
+        row["reason"] = s.get("reason", "")
+        # Only outcomes of the flight are results: completed (ok, or failed
+        # by a collision) or diverged. A run interrupted, or failed for a
+        # reason of the machine (not ready, a plant error, a lockstep miss
+        # under load), is not a result: it is run again, and if it never
+        # gives one it is not recorded and a later sweep runs it again.
+        outcome = (row["result"] == "ok" or s.get("diverged") is not None or
+                   (row["result"] == "failed" and s.get("collisions", 0) > 0 and
+                    s.get("misses", 0) == 0 and s.get("reason", "").endswith("collision(s)")))
+        if s.get("run_id") is None or not outcome:
+            return f"{row['result']} ({row['reason']}){plant_warning(run)}"
+        self.append(row)
+        return None
 
     def run(self) -> int:
         a = self.a
@@ -291,14 +335,17 @@ class Sweep:
                 for f in concurrent.futures.as_completed(futures):
                     f.result()
             except KeyboardInterrupt:
+                self.stopping = True
                 for f in futures:
                     f.cancel()
                 print("\nshoal-sweep: interrupted; finished points are in "
                       f"{self.results}, run again to continue", file=sys.stderr)
                 return 130
         wall = time.monotonic() - self.t0
-        print(f"\nshoal-sweep: {self.done} runs in {wall:.0f} s; results {self.results}",
-              file=sys.stderr)
+        retried = f", {self.retried} attempt(s) run again" if self.retried else ""
+        failed = f", {self.failed_to_run} point(s) without a result" if self.failed_to_run else ""
+        print(f"\nshoal-sweep: {self.done} runs in {wall:.0f} s{retried}{failed}; "
+              f"results {self.results}", file=sys.stderr)
         if not a.no_plot and self.results.is_file():
             r = subprocess.run([sys.executable, str(PLOT), str(self.out)], check=False)
             if r.returncode != 0:

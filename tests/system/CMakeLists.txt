@@ -56,6 +56,8 @@ shoal_system_test(NAME sweep_small DOMAIN 112 TIMEOUT 600
                   TEST test_sweep.Sweep.test_a_small_sweep_degrades_with_the_link_and_prediction_helps)
 shoal_system_test(NAME sweep_resume DOMAIN 114 TIMEOUT 600
                   TEST test_sweep.Sweep.test_an_interrupted_sweep_continues_where_it_stopped)
+shoal_system_test(NAME sweep_retry DOMAIN 135 TIMEOUT 300
+                  TEST test_sweep.Sweep.test_a_point_the_machine_fails_is_run_again_then_left_unrecorded)
 shoal_system_test(NAME lossy_transport DOMAIN 116 TIMEOUT 300 SERIAL
                   TEST test_distributed.LossyTransport.test_ten_percent_packet_loss_is_measured_and_tolerated)
 shoal_system_test(NAME respawn DOMAIN 117 TIMEOUT 300 SERIAL
