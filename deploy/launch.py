@@ -48,6 +48,7 @@ ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_DDS_CONFIG = ROOT / "deploy" / "cyclonedds-loopback.xml"
 NETWORK_DDS_CONFIG = ROOT / "deploy" / "cyclonedds-network.xml"
 PLOT_SCRIPT = ROOT / "deploy" / "scripts" / "plot_run.py"
+KEYSTORE = ROOT / "deploy" / "keystore.py"
 # Domains the launcher picks from when none is given; the system tests use
 # 100-199, so the two never meet on one machine.
 AUTO_DOMAINS = range(1, 100)
@@ -210,6 +211,13 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     n.add_argument("--netns-tag", metavar="TAG",
                    help="--netns: name the namespaces shoal-TAG-<host> (1-8 lowercase letters "
                         "or digits; default: from the launcher's pid)")
+    sec = p.add_argument_group("DDS Security")
+    sec.add_argument("--secure", action="store_true",
+                     help="run with DDS Security: make a keystore for this scenario's processes "
+                          "in <out>/keystore (deploy/keystore.py) unless --keystore names one")
+    sec.add_argument("--keystore", type=Path,
+                     help="run with DDS Security with the identities in this keystore "
+                          "(implies --secure)")
     p.add_argument("--respawn", type=int, default=0, metavar="N",
                    help="start a drone process that dies during the run again, up to N times "
                         "per drone, with a backoff (default 0: never)")
@@ -239,6 +247,10 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         p.error(f"--respawn {a.respawn}: must be within 0-100")
     if a.dds_config is not None and not a.dds_config.is_file():
         p.error(f"--dds-config {a.dds_config}: no such file")
+    if a.keystore is not None:
+        if not a.keystore.is_dir():
+            p.error(f"--keystore {a.keystore}: no such folder")
+        a.secure = True
     return a
 
 
@@ -395,14 +407,37 @@ class Launcher:
             env["CYCLONEDDS_URI"] = env["CYCLONEDDS_URI"] + f",file://{lossy}"
             print(f"shoal-launch: every process drops {permille} per mille of its outgoing "
                   f"DDS packets", file=sys.stderr, flush=True)
+        self.keystore = None
+        if a.secure:
+            self.keystore = self.prepare_keystore(a, scenario, ids, out)
         print(f"shoal-launch: {scenario.name}: plant, {len(ids)} drones, supervisor on DDS "
-              f"domain {domain}; logs in {logs}", file=sys.stderr, flush=True)
+              f"domain {domain}{' with DDS Security' if self.keystore else ''}; logs in {logs}",
+              file=sys.stderr, flush=True)
         try:
             with hosts:
                 return self.run_on(hosts, a, env, plant, drone, supervisor, scenario, ids,
                                    domain, out)
         except netns.NetnsError as e:
             raise LaunchError(f"--netns: {e}") from e
+
+    def prepare_keystore(self, a, scenario: Path, ids: list[int], out: Path) -> Path:
+        """The keystore to run with: --keystore (checked to hold every identity), or a new one."""
+        if a.keystore is not None:
+            ks = a.keystore.resolve()
+            missing = [n for n in ["plant", "supervisor", *[f"drone-{i}" for i in ids]]
+                       if not (ks / n / "cert.pem").is_file()]
+            if missing:
+                raise LaunchError(f"--keystore {ks}: no identity for {', '.join(missing)} "
+                                  f"(make one with deploy/keystore.py make --scenario "
+                                  f"{scenario})")
+            return ks
+        ks = out / "keystore"
+        r = subprocess.run([sys.executable, str(KEYSTORE), "make", str(ks), "--drones",
+                            ",".join(map(str, ids)), "--force"], capture_output=True, text=True,
+                           check=False)
+        if r.returncode != 0:
+            raise LaunchError(f"--secure: cannot make a keystore: {r.stderr.strip()}")
+        return ks
 
     def run_on(self, hosts, a, env, plant, drone, supervisor, scenario, ids, domain,
                out) -> int:
@@ -469,6 +504,8 @@ class Launcher:
     def start_all(self, a, env, plant, drone, supervisor, scenario, ids, domain, out) -> None:
         logs = out / "logs"
         common = ["--domain", str(domain), "--log-level", a.log_level]
+        if self.keystore is not None:
+            common += ["--keystore", str(self.keystore)]
         self.start(Child("plant", self.wrap("plant", [str(plant), *common, "--step-timeout-s",
                                                        str(a.step_timeout_s)]),
                          logs / "plant.log"), env, False)

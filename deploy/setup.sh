@@ -11,7 +11,7 @@ packages=(
   build-essential cmake git pkg-config
   libeigen3-dev libspdlog-dev libfmt-dev catch2 libyaml-cpp-dev libcli11-dev
   nlohmann-json3-dev libbenchmark-dev
-  cyclonedds-dev cyclonedds-tools
+  cyclonedds-dev cyclonedds-tools libssl-dev openssl
   python3 python3-matplotlib python3-numpy
   valgrind procps python3-yaml
 )

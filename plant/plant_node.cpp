@@ -49,7 +49,8 @@ double Max(const std::vector<double>& values, size_t from) {
 
 PlantNode::PlantNode(const PlantOptions& o)
     : opt_(o),
-      participant_(o.domain, nullptr, "shoal-plant"),
+      participant_(o.domain, nullptr, "shoal-plant",
+                   o.security ? &*o.security : nullptr),
       t_meas_(participant_),
       t_cmd_(participant_),
       t_acoustic_(participant_),
@@ -83,6 +84,7 @@ void PlantNode::PublishStatus(shoal_PlantState state, const std::string& detail)
   s.stamp_ns = world_ ? std::llround(world_->time() * 1e9) : 0;
   s.state = state;
   s.misses = static_cast<std::int32_t>(misses_);
+  s.rejected_samples = static_cast<std::int32_t>(rejected_);
   std::strncpy(s.detail, detail.c_str(), sizeof(s.detail) - 1);
   s.lost_drones = static_cast<std::int32_t>(
       std::count_if(drones_.begin(), drones_.end(), [](const Drone& d) { return d.lost; }));
@@ -173,7 +175,7 @@ bool PlantNode::Configure(const shoal_RunControl& rc) {
       scenario_->Steps() * drones_.size(),
       static_cast<std::size_t>(2.0 * steps_per_wall_s + 16.0) * drones_.size()));
   status_latency_from_ = status_lateness_from_ = 0;
-  misses_ = late_ = 0;
+  misses_ = late_ = rejected_ = 0;
   spdlog::info("run {:#x}: configured {} ({} vehicles, {} steps, {} clock), ready", run_id_,
                scenario_->name, drones_.size(), scenario_->Steps(),
                clock_ == ClockMode::kLockstep ? "lockstep" : "realtime");
@@ -189,11 +191,26 @@ bool PlantNode::AllAnswered() const {
   return true;
 }
 
+bool PlantNode::FromItsDrone(dds::DroneSenders& senders, const dds_sample_info_t& info,
+                             std::int32_t drone_id, const char* what) {
+  const int sender = senders.DroneOf(info.publication_handle);
+  if (sender == drone_id) return true;
+  // Logged the first few times, then every 1000th.
+  if (++rejected_ <= 3 || rejected_ % 1000 == 0) {
+    spdlog::warn("{} for drone {} written in {} rejected ({} so far)", what, drone_id,
+                 sender < 0 ? std::string("no single drone partition")
+                            : "drone " + std::to_string(sender) + "'s partition",
+                 rejected_);
+  }
+  return false;
+}
+
 void PlantNode::TakeInputs(std::uint64_t step) {
   dds::Sample<shoal_ThrustCommand> c;
   const std::int64_t now = WallNs();
   while (cmd_.TakeOne(c) > 0) {
     if (c->run_id != run_id_) continue;
+    if (!FromItsDrone(cmd_senders_, c.info(), c->drone_id, "command")) continue;
     const int idx = world_->IndexOf(c->drone_id);
     if (idx < 0) {
       spdlog::warn("command from unknown drone id {} ignored", c->drone_id);
@@ -215,6 +232,7 @@ void PlantNode::TakeInputs(std::uint64_t step) {
   dds::Sample<shoal_AcousticOut> a;
   while (acoustic_.TakeOne(a) > 0) {
     if (a->run_id != run_id_) continue;
+    if (!FromItsDrone(acoustic_senders_, a.info(), a->drone_id, "acoustic message")) continue;
     const int idx = world_->IndexOf(a->drone_id);
     if (idx < 0) {
       spdlog::warn("acoustic message from unknown drone id {} ignored", a->drone_id);

@@ -17,6 +17,7 @@ namespace shoal::app {
 
 struct PlantOptions {
   dds_domainid_t domain = 0;
+  std::optional<dds::SecurityFiles> security;  ///< DDS Security (checked), or none
   dds_duration_t liveliness_lease = shoal::dds::kDefaultLivelinessLease;
   double step_timeout_s = 2.0;   ///< lockstep: wall-clock wait for a drone's command
   int lost_after_misses = 3;     ///< consecutive misses after which a drone is lost
@@ -60,6 +61,10 @@ class PlantNode {
   bool WaitForStart();
   void Step(bool realtime, std::int64_t window_end_wall_ns);
   void TakeInputs(std::uint64_t step);
+  /// Whether a sample carrying `drone_id` was written in that drone's
+  /// partition; counts and logs (rate-limited) the ones that were not.
+  bool FromItsDrone(dds::DroneSenders& senders, const dds_sample_info_t& info,
+                    std::int32_t drone_id, const char* what);
   void PublishTruth();
   void PublishStatus(shoal_PlantState state, const std::string& detail);
   bool AllAnswered() const;
@@ -75,6 +80,7 @@ class PlantNode {
   dds::Subscriber drones_sub_;
   dds::Reader<shoal_ThrustCommand> cmd_;
   dds::Reader<shoal_AcousticOut> acoustic_;
+  dds::DroneSenders cmd_senders_{cmd_.handle()}, acoustic_senders_{acoustic_.handle()};
   dds::Writer<shoal_GroundTruth> truth_;
   dds::Writer<shoal_PlantStatus> status_;
   dds::Reader<shoal_RunControl> rc_;
@@ -93,7 +99,7 @@ class PlantNode {
   std::optional<World> world_;
   std::vector<Drone> drones_;
   std::vector<std::pair<int, AcousticMessage>> acoustic_inbox_;
-  long misses_ = 0, late_ = 0;
+  long misses_ = 0, late_ = 0, rejected_ = 0;
   std::vector<double> latencies_us_;
   std::vector<double> start_lateness_us_;  // realtime: step start - its schedule (us)
   std::vector<double> scratch_;            // for quantiles, reserved at configuration

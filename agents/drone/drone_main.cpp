@@ -10,6 +10,7 @@
 #include "dds/shoal_dds.hpp"
 #include "drone_node.hpp"
 #include "app/process.hpp"
+#include "app/security_options.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -37,6 +38,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 3600.0))
       ->capture_default_str();
   app.add_flag("--list-topics", list_topics, "print the topic table and exit");
+  shoal::app::SecurityOptions security;
+  shoal::app::AddSecurityOptions(app, security);
   CLI11_PARSE(app, argc, argv);
   if (list_topics) {
     std::cout << shoal::dds::TopicTable();
@@ -53,6 +56,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   opt.domain = domain;
+  try {
+    opt.security = shoal::app::LoadSecurity(security, "drone-" + std::to_string(opt.id));
+  } catch (const shoal::dds::SecurityError& e) {
+    spdlog::critical("DDS Security: {}", e.what());
+    return 2;
+  }
   opt.liveliness_lease = static_cast<dds_duration_t>(lease_ms * 1e6);
   try {
     std::atomic<shoal::app::DroneNode*> node_ptr{nullptr};

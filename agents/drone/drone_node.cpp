@@ -24,7 +24,8 @@ void Copy3(double dst[3], const Vector3d& v) {
 
 DroneNode::DroneNode(const DroneOptions& o)
     : opt_(o),
-      participant_(o.domain, nullptr, "shoal-drone/" + std::to_string(o.id)),
+      participant_(o.domain, nullptr, "shoal-drone/" + std::to_string(o.id),
+                   o.security ? &*o.security : nullptr),
       t_meas_(participant_),
       t_cmd_(participant_),
       t_acoustic_(participant_),
@@ -36,8 +37,8 @@ DroneNode::DroneNode(const DroneOptions& o)
       meas_(own_sub_, t_meas_),
       cmd_(own_pub_, t_cmd_),
       acoustic_(own_pub_, t_acoustic_),
-      tel_(participant_, t_tel_),
-      status_(participant_, t_status_),
+      tel_(own_pub_, t_tel_),
+      status_(own_pub_, t_status_),
       rc_(participant_, t_rc_),
       waitset_(participant_),
       meas_cond_(meas_),

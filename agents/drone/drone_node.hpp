@@ -17,6 +17,7 @@ namespace shoal::app {
 struct DroneOptions {
   int id = 0;
   dds_domainid_t domain = 0;
+  std::optional<dds::SecurityFiles> security;  ///< DDS Security (checked), or none
   dds_duration_t liveliness_lease = shoal::dds::kDefaultLivelinessLease;
   double match_timeout_s = 20.0;  ///< wait for the plant and the supervisor to match
   /// While running, no Measurement for this long (wall clock) means the plant

@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "app/process.hpp"
+#include "app/security_options.hpp"
 #include "dds/shoal_dds.hpp"
 #include "scenario/scenario.hpp"
 #include "supervisor_node.hpp"
@@ -47,6 +48,8 @@ int main(int argc, char** argv) {
   app.add_flag("--list-topics", list_topics, "print the topic table and exit");
   app.add_flag("--print-vehicles", print_vehicles,
                "validate the scenario, print its vehicle ids (one per line, leader first) and exit");
+  shoal::app::SecurityOptions security;
+  shoal::app::AddSecurityOptions(app, security);
   CLI11_PARSE(app, argc, argv);
   if (list_topics) {
     std::cout << shoal::dds::TopicTable();
@@ -80,6 +83,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   opt.domain = domain;
+  try {
+    opt.security = shoal::app::LoadSecurity(security, "supervisor");
+  } catch (const shoal::dds::SecurityError& e) {
+    spdlog::critical("DDS Security: {}", e.what());
+    return 2;
+  }
   opt.liveliness_lease = static_cast<dds_duration_t>(lease_ms * 1e6);
   opt.progress = !no_progress;
   if (clock == "lockstep") opt.clock = shoal::ClockMode::kLockstep;

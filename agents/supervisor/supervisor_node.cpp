@@ -61,15 +61,17 @@ SupervisorNode::SupervisorNode(const SupervisorOptions& o)
       scenario_(LoadForRun(o)),
       run_id_(NewRunId()),
       metrics_(scenario_),
-      participant_(o.domain, nullptr, "shoal-supervisor"),
+      participant_(o.domain, nullptr, "shoal-supervisor",
+                   o.security ? &*o.security : nullptr),
       t_truth_(participant_),
       t_tel_(participant_),
       t_dstatus_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
       t_pstatus_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
       t_rc_(participant_),
+      drones_sub_(participant_, {dds::kAllDronesPartition}),
       truth_(participant_, t_truth_),
-      tel_(participant_, t_tel_),
-      dstatus_(participant_, t_dstatus_),
+      tel_(drones_sub_, t_tel_),
+      dstatus_(drones_sub_, t_dstatus_),
       pstatus_(participant_, t_pstatus_),
       rc_(participant_, t_rc_),
       waitset_(participant_),
@@ -130,6 +132,7 @@ void SupervisorNode::TakeStatus() {
         }
         continue;
       }
+      if (!FromItsDrone(dstatus_senders_, info, s.drone_id, "status")) continue;
       if (!index_of_.count(s.drone_id)) {
         if (unknown_ids_++ == 0) Event(fmt::format("status from unknown drone id {} ignored", s.drone_id));
         continue;
@@ -284,10 +287,23 @@ void SupervisorNode::TakeTruth() {
   }
 }
 
+bool SupervisorNode::FromItsDrone(dds::DroneSenders& senders, const dds_sample_info_t& info,
+                                  std::int32_t drone_id, const char* what) {
+  const int sender = senders.DroneOf(info.publication_handle);
+  if (sender == drone_id) return true;
+  if (++rejected_ <= 3) {
+    Event(fmt::format("{} for drone {} written in {} rejected", what, drone_id,
+                      sender < 0 ? std::string("no single drone partition")
+                                 : fmt::format("drone {}'s partition", sender)));
+  }
+  return false;
+}
+
 void SupervisorNode::TakeTelemetry() {
   dds::Sample<shoal_DroneTelemetry> t;
   while (tel_.TakeOne(t) > 0) {
     if (t->run_id != run_id_) continue;
+    if (!FromItsDrone(tel_senders_, t.info(), t->drone_id, "telemetry")) continue;
     auto it = index_of_.find(t->drone_id);
     if (it == index_of_.end()) {
       if (unknown_ids_++ == 0) Event(fmt::format("telemetry from unknown drone id {} ignored", t->drone_id));
@@ -429,6 +445,8 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   } else {
     s["delivery"] = nullptr;
   }
+  s["rejected_samples"] = {{"supervisor", rejected_},
+                           {"plant", plant_ ? plant_->rejected_samples : 0}};
   if (plant_) {
     s["misses"] = plant_->misses;
     s["lost_drones"] = plant_->lost_drones;

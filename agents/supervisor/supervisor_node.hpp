@@ -23,6 +23,7 @@ struct SupervisorOptions {
   std::string scenario_path;
   std::string out_dir;
   dds_domainid_t domain = 0;
+  std::optional<dds::SecurityFiles> security;  ///< DDS Security (checked), or none
   dds_duration_t liveliness_lease = shoal::dds::kDefaultLivelinessLease;
   std::optional<ClockMode> clock;  ///< overrides the scenario's
   double rate_factor = 1.0;        ///< realtime: simulated seconds per wall second
@@ -61,6 +62,10 @@ class SupervisorNode {
   void Record();
   void TakeTruth();
   void TakeTelemetry();
+  /// Whether a sample carrying `drone_id` was written in that drone's
+  /// partition; counts the others and logs the first few as events.
+  bool FromItsDrone(dds::DroneSenders& senders, const dds_sample_info_t& info,
+                    std::int32_t drone_id, const char* what);
   void TakeStatus();
   void Flush(bool all);
   void Emit(std::uint64_t step, StepRecord& r);
@@ -82,11 +87,13 @@ class SupervisorNode {
   dds::Topic<shoal_DroneStatus> t_dstatus_;
   dds::Topic<shoal_PlantStatus> t_pstatus_;
   dds::Topic<shoal_RunControl> t_rc_;
+  dds::Subscriber drones_sub_;  // "drone/*": every drone's telemetry and status
   dds::Reader<shoal_GroundTruth> truth_;
   dds::Reader<shoal_DroneTelemetry> tel_;
   dds::Reader<shoal_DroneStatus> dstatus_;
   dds::Reader<shoal_PlantStatus> pstatus_;
   dds::Writer<shoal_RunControl> rc_;
+  dds::DroneSenders tel_senders_{tel_.handle()}, dstatus_senders_{dstatus_.handle()};
   dds::WaitSet waitset_;
   dds::ReadCondition truth_cond_, tel_cond_, dstatus_cond_, pstatus_cond_;
 
@@ -110,6 +117,7 @@ class SupervisorNode {
   std::uint64_t last_truth_step_ = 0;
   bool any_truth_ = false;
   long telemetry_gaps_ = 0, truth_gaps_ = 0, unknown_ids_ = 0;
+  long rejected_ = 0;  // telemetry and status written for another drone than the writer's
   std::vector<DroneSample> samples_;
   int leader_index_ = 0;
   int leader_mode_ = 0;

@@ -2,4 +2,4 @@
 # clock). Header-only; no control logic.
 add_library(shoal_app INTERFACE)
 target_include_directories(shoal_app INTERFACE ${PROJECT_SOURCE_DIR}/common)
-target_link_libraries(shoal_app INTERFACE spdlog::spdlog CLI11::CLI11)
+target_link_libraries(shoal_app INTERFACE spdlog::spdlog CLI11::CLI11 shoal_dds)

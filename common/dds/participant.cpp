@@ -66,11 +66,17 @@ Qos PartitionQos(const std::vector<std::string>& partitions) {
 }  // namespace
 
 Participant::Participant(dds_domainid_t domain_id, const char* config_xml,
-                         std::string_view identity)
+                         std::string_view identity, const SecurityFiles* security)
     : domain_id_(domain_id), domain_(AcquireDomain(domain_id, config_xml)) {
   Qos qos;
   if (!identity.empty()) dds_qset_userdata(qos.get(), identity.data(), identity.size());
+  if (security != nullptr) ApplySecurity(*security, qos);
   const dds_entity_t handle = dds_create_participant(domain_id, qos.get(), nullptr);
+  if (handle < 0 && security != nullptr) {
+    throw Error(handle, "dds_create_participant(domain " + std::to_string(domain_id) + ")",
+                "DDS Security refused the participant: a plugin did not load, or the "
+                "identity, governance or permissions were rejected (Cyclone logs why on stderr)");
+  }
   if (handle < 0) {
     throw Error(handle, "dds_create_participant(domain " + std::to_string(domain_id) + ")",
                 "invalid domain id (0..232) or configuration; Cyclone logs the reason on stderr");

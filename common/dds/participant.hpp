@@ -10,6 +10,7 @@
 
 #include "dds/entity.hpp"
 #include "dds/qos.hpp"
+#include "dds/security.hpp"
 
 namespace shoal::dds {
 
@@ -31,13 +32,18 @@ struct Domain;
 /// QoS, so tools and tests can tell from discovery alone which process owns
 /// which endpoints (Cyclone 0.10 has no entity names).
 ///
+/// With `security` (files checked by CheckSecurity first), the participant
+/// runs DDS Security: it authenticates, is authorised by its permissions and
+/// encrypts as the governance says, and sees only participants of the same CAs.
+///
 /// Throws Error when the domain id is invalid (Cyclone accepts 0..232), the
 /// configuration does not parse (Cyclone logs the reason on stderr), or the
 /// domain already exists in this process with another configuration.
 class Participant : public Entity {
  public:
   explicit Participant(dds_domainid_t domain_id, const char* config_xml = nullptr,
-                       std::string_view identity = {});
+                       std::string_view identity = {},
+                       const SecurityFiles* security = nullptr);
   Participant(Participant&&) noexcept = default;
   Participant& operator=(Participant&& other) noexcept;
   ~Participant();

@@ -1,13 +1,17 @@
 #pragma once
 // Partition names.
 //
-// Each drone's private topics (Measurement, ThrustCommand, AcousticOut) live
-// in the partition "drone/<id>". Partitions are matched at discovery, so a
-// drone's Measurement reader in "drone/2" never receives a sample written in
-// "drone/3" (nothing is even sent to it): a drone never sees another drone's
-// measurement (DESIGN.md). The plant publishes with one Publisher per drone
-// partition and reads every drone's commands through one Subscriber in
-// kAllDronesPartition. Other topics use the default partition "".
+// Each drone's topics (Measurement, ThrustCommand, AcousticOut, DroneTelemetry,
+// DroneStatus) live in the partition "drone/<id>". Partitions are matched at
+// discovery, so a drone's Measurement reader in "drone/2" never receives a
+// sample written in "drone/3" (nothing is even sent to it): a drone never
+// sees another drone's measurement (DESIGN.md). The plant publishes with one
+// Publisher per drone partition and reads every drone's commands through one
+// Subscriber in kAllDronesPartition; the supervisor reads telemetry and
+// status the same way. Both check each sample's drone_id against its writer's
+// partition (DroneSenders), and DDS Security's permissions let drone N write
+// only in "drone/N": no drone can speak for another. Other topics use the
+// default partition "".
 
 #include <string>
 

@@ -9,8 +9,8 @@
 // | shoal/ThrustCommand  | drone i -> plant    | drone/<i> | LockstepStream | 100 Hz per drone |
 // | shoal/AcousticOut    | drone i -> plant    | drone/<i> | Command        | event, ~1 Hz     |
 // | shoal/GroundTruth    | plant -> supervisor | (default) | Recording      | 100 Hz           |
-// | shoal/DroneTelemetry | drone -> supervisor | (default) | Recording      | 100 Hz per drone |
-// | shoal/DroneStatus    | drone -> supervisor | (default) | Status         | on change        |
+// | shoal/DroneTelemetry | drone i -> superv.  | drone/<i> | Recording      | 100 Hz per drone |
+// | shoal/DroneStatus    | drone i -> superv.  | drone/<i> | Status         | on change        |
 // | shoal/PlantStatus    | plant -> supervisor | (default) | Status         | on change + 1 Hz |
 // | shoal/RunControl     | supervisor -> all   | (default) | RunControl     | on command       |
 // clang-format on
@@ -168,9 +168,11 @@ inline constexpr std::array<TopicInfo, 8> kTopics{{
      "event (about 1 Hz) per drone", "the channel model decides loss, not the transport"},
     {kGroundTruthTopic, "shoal::GroundTruth", Profile::kRecording, "", "plant -> supervisor",
      "control rate (100 Hz)", "recorded: deep reliable history without back-pressure"},
-    {kDroneTelemetryTopic, "shoal::DroneTelemetry", Profile::kRecording, "", "drone -> supervisor",
+    {kDroneTelemetryTopic, "shoal::DroneTelemetry", Profile::kRecording, "drone/<id>",
+     "drone i -> supervisor",
      "control rate (100 Hz) per drone", "recorded: deep reliable history without back-pressure"},
-    {kDroneStatusTopic, "shoal::DroneStatus", Profile::kStatus, "", "drone -> supervisor",
+    {kDroneStatusTopic, "shoal::DroneStatus", Profile::kStatus, "drone/<id>",
+     "drone i -> supervisor",
      "on change", "current state for late joiners; liveliness lease detects a dead drone"},
     {kPlantStatusTopic, "shoal::PlantStatus", Profile::kStatus, "", "plant -> supervisor",
      "on change and 1 Hz", "current state for late joiners; liveliness lease detects a dead plant"},

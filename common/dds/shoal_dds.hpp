@@ -10,6 +10,8 @@
 #include "dds/qos.hpp"
 #include "dds/reader.hpp"
 #include "dds/sample.hpp"
+#include "dds/security.hpp"
+#include "dds/senders.hpp"
 #include "dds/signal_watcher.hpp"
 #include "dds/topic.hpp"
 #include "dds/waitset.hpp"

@@ -15,7 +15,7 @@ RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
       build-essential cmake pkg-config \
       libeigen3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev \
-      nlohmann-json3-dev cyclonedds-dev cyclonedds-tools \
+      nlohmann-json3-dev cyclonedds-dev cyclonedds-tools libssl-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY CMakeLists.txt ./
@@ -30,7 +30,7 @@ RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHOAL_BUILD_TESTS=OF
 FROM ${BASE_IMAGE}
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-      libddsc0debian libyaml-cpp0.7 libspdlog1.10 libfmt9 \
+      libddsc0debian libssl3 libyaml-cpp0.7 libspdlog1.10 libfmt9 \
  && apt-get clean && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin
 ARG SHOAL_UID=10001
 RUN useradd --uid "${SHOAL_UID}" --user-group --no-create-home --home-dir /runs shoal \
