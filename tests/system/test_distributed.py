@@ -157,9 +157,9 @@ class Isolation(ShoalTestCase):
             for e in readers:
                 if e["topic"] == "shoal/Measurement":
                     self.assertEqual(e["partitions"], [f"drone/{i}"])
-            # Everything it sends about itself goes in its own partition.
+            # Everything it sends goes in its own partition.
             for e in by[f"shoal-drone/{i}"]:
-                if e["topic"] in ("shoal/ThrustCommand", "shoal/AcousticOut"):
+                if e["kind"] == "writer":
                     self.assertEqual(e["partitions"], [f"drone/{i}"], e)
         # Only the supervisor reads the ground truth.
         truth_readers = {e["participant"] for e in endpoints
