@@ -192,7 +192,8 @@ def parse_domains(text: str) -> tuple[int, int]:
     lo = int(m.group(1))
     hi = int(m.group(2)) if m.group(2) else lo
     if not 0 <= lo <= hi <= 230:
-        raise argparse.ArgumentTypeError(f"'{text}': domains must be within 0-230 (the documents' limit), low to high")
+        raise argparse.ArgumentTypeError(
+            f"'{text}': domains must be within 0-230 (the documents' limit), low to high")
     return lo, hi
 
 
@@ -212,7 +213,7 @@ def make(out: Path, ids: list[int], days: int, domains: tuple[int, int], force: 
     out.mkdir(parents=True, exist_ok=True)
     ca = out / "ca"
     ca.mkdir(mode=0o700, exist_ok=True)
-    ca_days = days + 1
+    ca_days = max(days, 1) + 1  # the CAs outlive what they sign (valid even for --days -1)
     make_ca(ca, out, "identity_ca", "shoal identity CA", ca_days)
     make_ca(ca, out, "permissions_ca", "shoal permissions CA", ca_days)
     lo, hi = domains

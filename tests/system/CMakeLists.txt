@@ -9,6 +9,11 @@ add_executable(discovery_probe discovery_probe.cpp)
 target_link_libraries(discovery_probe PRIVATE shoal_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
 shoal_target_defaults(discovery_probe)
 
+# An intruder beside a run: what it can receive and inject (test_security).
+add_executable(rogue rogue.cpp)
+target_link_libraries(rogue PRIVATE shoal_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
+shoal_target_defaults(rogue)
+
 # shoal_system_test(NAME <ctest name> DOMAIN <id> TEST <module.Class.method>
 #                   [TIMEOUT s] [SERIAL])
 function(shoal_system_test)
@@ -22,7 +27,7 @@ function(shoal_system_test)
   set_tests_properties(system:${ARG_NAME} PROPERTIES
     LABELS system
     TIMEOUT ${ARG_TIMEOUT}
-    ENVIRONMENT "SHOAL_BIN_DIR=${CMAKE_BINARY_DIR}/bin;SHOAL_PROBE=$<TARGET_FILE:discovery_probe>;SHOAL_TEST_DOMAIN=${ARG_DOMAIN};SHOAL_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/runs/${ARG_NAME};SHOAL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    ENVIRONMENT "SHOAL_BIN_DIR=${CMAKE_BINARY_DIR}/bin;SHOAL_PROBE=$<TARGET_FILE:discovery_probe>;SHOAL_ROGUE=$<TARGET_FILE:rogue>;SHOAL_TEST_DOMAIN=${ARG_DOMAIN};SHOAL_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/runs/${ARG_NAME};SHOAL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   if(ARG_SERIAL)
     # Wall-clock paced: keep the machine quiet around it.
     set_tests_properties(system:${ARG_NAME} PROPERTIES RUN_SERIAL TRUE)
@@ -107,3 +112,14 @@ shoal_system_test(NAME swarm_30 DOMAIN 132 TIMEOUT 300
 # The benchmark command (domain and domain - 1 for ddsperf).
 shoal_system_test(NAME bench_smoke DOMAIN 134 TIMEOUT 300 SERIAL
                   TEST test_bench.Bench.test_a_small_bench_prints_every_row)
+# DDS Security (test_security.py): a secure run, intruders, bad credentials.
+shoal_system_test(NAME secure_run DOMAIN 136 TIMEOUT 300
+                  TEST test_security.Secure.test_a_secure_run_flies_as_the_plain_one_and_intruders_get_nothing)
+shoal_system_test(NAME insecure_run_intruder DOMAIN 137
+                  TEST test_security.Secure.test_without_security_an_intruder_reads_and_injects)
+shoal_system_test(NAME secure_launch DOMAIN 138 TIMEOUT 300
+                  TEST test_security.Secure.test_the_launcher_makes_a_keystore_for_the_scenario)
+shoal_system_test(NAME bad_credentials DOMAIN 139
+                  TEST test_security.BadCredentials.test_bad_credentials_stop_the_process_with_the_file_named)
+shoal_system_test(NAME keystore_bad_requests DOMAIN 140
+                  TEST test_security.BadCredentials.test_the_keystore_tool_refuses_bad_requests)
