@@ -14,7 +14,11 @@ loopback, through the launcher):
      published -> its command at the plant) p50/p99/max, how late the steps
      started against their schedule (p99/max), commands that missed their
      window;
-  4. ddsperf again, so the floor is seen before and after;
+  4. the cost of DDS Security: the paper mission in lockstep and 3 drones in
+     realtime again, every process authenticated, its access checked and its
+     data encrypted (a keystore from deploy/keystore.py), against the plain
+     runs above (skip with --no-security);
+  5. ddsperf again, so the floor is seen before and after;
 and prints one table with CPU time and peak RSS per process and the ratios
 "lockstep step / ddsperf round trip" and "loop latency p99 / ddsperf one-way
 p99". Everything it ran stays in the output folder (bench.json, every run
@@ -41,6 +45,7 @@ LAUNCHER = ROOT / "deploy" / "launch.py"
 MAKE_SWARM = ROOT / "deploy" / "scripts" / "make_swarm.py"
 PAPER = ROOT / "deploy" / "scenarios" / "paper-formation.yaml"
 DDS_CONFIG = ROOT / "deploy" / "cyclonedds-loopback.xml"
+KEYSTORE = ROOT / "deploy" / "keystore.py"
 LOCKSTEP_S = 30.0
 PING_S = 6
 
@@ -115,6 +120,8 @@ def main(argv: list[str]) -> int:
     p.add_argument("--domain", type=int, default=98, help="DDS domain for the runs (and "
                    "domain - 1 for ddsperf; default 98)")
     p.add_argument("--bin-dir", type=Path, default=ROOT / "build" / "bin")
+    p.add_argument("--no-security", action="store_true",
+                   help="skip the secure runs (the cost of DDS Security)")
     a = p.parse_args(argv)
     try:
         sizes = [int(x) for x in a.sizes.split(",")]
@@ -156,6 +163,8 @@ def main(argv: list[str]) -> int:
             s = launch(swarm(n, a.realtime_s, out), out / f"realtime-{n}", a.domain, bin_dir,
                        "--clock", "realtime")
             res["realtime"].append({"case": f"grid {n}", "drones": n, **realtime_row(s)})
+        if not a.no_security:
+            res["security"] = security(a, out, bin_dir, res, sizes, note)
         note(f"ddsperf ping/pong again, {PING_S} s")
         res["ddsperf_after"] = ddsperf(a.domain - 1, PING_S)
     except BenchError as e:
@@ -166,6 +175,36 @@ def main(argv: list[str]) -> int:
     print(table(res))
     note(f"everything in {out}")
     return 0
+
+
+def security(a, out: Path, bin_dir: Path, res: dict, sizes: list[int], note) -> list[dict]:
+    """Secure runs beside their plain twins: the paper mission and 3 drones at 100 Hz."""
+    ks = out / "keystore"
+    r = subprocess.run([sys.executable, str(KEYSTORE), "make", str(ks), "--drones",
+                        ",".join(str(i) for i in range(1, 101)), "--force"],
+                       capture_output=True, text=True, check=False)
+    if r.returncode != 0:
+        raise BenchError(f"keystore: {r.stderr.strip()}")
+    note("lockstep with DDS Security, the paper's formation mission")
+    plain = res["lockstep"][0]
+    s = launch(PAPER, out / "secure-lockstep-paper", a.domain, bin_dir, "--keystore", str(ks))
+    rows = [{"case": "lockstep, paper formation (3)", "measure": "step us",
+             "plain": plain["step_us"], "secure": lockstep_row(s)["step_us"],
+             "result": s["result"], **proc_figures(s)}]
+    rt_plain = next((x for x in res["realtime"] if x["drones"] == 3), None)
+    if rt_plain is None:
+        note(f"realtime at 100 Hz, 3 drones ({a.realtime_s:g} s), plain")
+        s = launch(swarm(3, a.realtime_s, out), out / "realtime-3", a.domain, bin_dir,
+                   "--clock", "realtime")
+        rt_plain = realtime_row(s)
+    note(f"realtime at 100 Hz with DDS Security, 3 drones ({a.realtime_s:g} s)")
+    s = launch(swarm(3, a.realtime_s, out), out / "secure-realtime-3", a.domain, bin_dir,
+               "--clock", "realtime", "--keystore", str(ks))
+    rt = realtime_row(s)
+    for key, name in (("lat_p50_us", "latency p50 us"), ("lat_p99_us", "latency p99 us")):
+        rows.append({"case": "realtime 100 Hz, grid 3", "measure": name, "plain": rt_plain[key],
+                     "secure": rt[key], "result": s["result"], **proc_figures(s)})
+    return rows
 
 
 def lockstep_row(s: dict) -> dict:
@@ -219,6 +258,19 @@ def table(res: dict) -> str:
                      f"{f(r['start_late_p99_us'])} / {f(r['start_late_max_us'])} | "
                      f"{r['late_commands']} | {f(r['in_time'], '{:.4f}')} | "
                      f"{r['plant_cpu_s']:.2f} | {r['drone_rss_mb_max']:.1f} | {r['result']} |")
+    if res.get("security"):
+        lines += [
+            "",
+            "| DDS Security | measure | plain | secure | secure / plain | plant CPU s (secure) "
+            "| drone RSS MB (max, secure) | result |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for r in res["security"]:
+            ratio = "-" if not r["plain"] or r["secure"] is None else \
+                f"{r['secure'] / r['plain']:.2f}"
+            lines.append(f"| {r['case']} | {r['measure']} | {r['plain']:.0f} | "
+                         f"{r['secure']:.0f} | {ratio} | {r['plant_cpu_s']:.2f} | "
+                         f"{r['drone_rss_mb_max']:.1f} | {r['result']} |")
     return "\n".join(lines)
 
 

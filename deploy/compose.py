@@ -44,6 +44,9 @@ DEFAULT_IMAGE = "shoal:latest"
 BASE_IMAGE = "shoal-debian:bookworm"
 # The unprivileged user the image runs as (Dockerfile's SHOAL_UID).
 IMAGE_UID = 10001
+KEYSTORE = ROOT / "deploy" / "keystore.py"
+KEYSTORE_IN_CONTAINER = "/etc/shoal/keystore"
+KEYSTORE_SHARED = ("identity_ca.pem", "permissions_ca.pem", "governance.p7s")
 EXIT_GRACE_S = 20.0  # after the supervisor ends, the others get this long to leave
 SCENARIO_IN_CONTAINER = "/etc/shoal/scenario.yaml"
 DDS_CONFIG_IN_CONTAINER = "/etc/shoal/cyclonedds.xml"
@@ -171,8 +174,10 @@ def flow(items: list[str]) -> str:
 
 def compose_text(project: str, ids: list[int], image: str, domain: int, run_name: str,
                  clock: str | None, rate: float, ready_timeout_s: float,
-                 scenario_name: str) -> str:
+                 scenario_name: str, secure: bool = False) -> str:
     common = ["--domain", str(domain)]
+    if secure:
+        common += ["--keystore", KEYSTORE_IN_CONTAINER]
     mounts = [f"./scenario.yaml:{SCENARIO_IN_CONTAINER}:ro",
               f"./cyclonedds.xml:{DDS_CONFIG_IN_CONTAINER}:ro"]
     lines = [
@@ -187,6 +192,12 @@ def compose_text(project: str, ids: list[int], image: str, domain: int, run_name
 
     def service(name: str, command: list[str], restart: str, extra_mounts=(),
                 depends: list[str] = ()) -> None:
+        if secure:
+            # The shared public files and this service's own identity only:
+            # no container holds another process's key.
+            ks = KEYSTORE_IN_CONTAINER
+            extra_mounts = [*extra_mounts, *[f"./keystore/{f}:{ks}/{f}:ro" for f in KEYSTORE_SHARED],
+                            f"./keystore/{name}:{ks}/{name}:ro"]
         lines.append(f"  {name}:")
         lines.append(f"    image: {quote(image)}")
         lines.append(f"    container_name: {quote(f'{project}-{name}')}")
@@ -217,6 +228,22 @@ def compose_text(project: str, ids: list[int], image: str, domain: int, run_name
     return "\n".join(lines)
 
 
+def make_keystore(ks: Path, ids: list[int]) -> None:
+    """A new keystore for the swarm, each identity readable by the image's user."""
+    r = subprocess.run([sys.executable, str(KEYSTORE), "make", str(ks), "--drones",
+                        ",".join(map(str, ids)), "--force"], capture_output=True, text=True,
+                       check=False)
+    if r.returncode != 0:
+        raise ComposeError(f"--secure: {r.stderr.strip()}")
+    if os.geteuid() == 0:
+        # The services run as IMAGE_UID and their keys are 0600: give each
+        # identity folder to that user (the CA keys stay root's).
+        for d in ks.iterdir():
+            if (d / "key.pem").is_file():
+                for f in (d, *d.iterdir()):
+                    os.chown(f, IMAGE_UID, IMAGE_UID)
+
+
 def generate(a: argparse.Namespace) -> int:
     scenario = a.scenario.resolve()
     if not scenario.is_file():
@@ -242,13 +269,16 @@ def generate(a: argparse.Namespace) -> int:
         shutil.copyfile(scenario, folder / "scenario.yaml")
     if dds_config != (folder / "cyclonedds.xml").resolve():
         shutil.copyfile(dds_config, folder / "cyclonedds.xml")
+    if a.secure:
+        make_keystore(folder / "keystore", ids)
     text = compose_text(project_name(folder), ids, a.image, a.domain, run_name, a.clock, a.rate,
-                        a.ready_timeout_s, scenario.stem)
+                        a.ready_timeout_s, scenario.stem, a.secure)
     tmp = compose.with_suffix(".yaml.tmp")
     tmp.write_text(text)
     tmp.replace(compose)
     print(f"shoal-compose: {compose}: plant, {len(ids)} drones, supervisor "
-          f"(run folder runs/{run_name})", file=sys.stderr)
+          f"(run folder runs/{run_name}){', DDS Security (keystore/)' if a.secure else ''}",
+          file=sys.stderr)
     return 0
 
 
@@ -452,6 +482,9 @@ def main(argv: list[str]) -> int:
     pg.add_argument("--bin-dir", type=Path, default=ROOT / "build" / "bin",
                     help="a local build whose shoal-supervisor validates the scenario")
     pg.add_argument("--force", action="store_true", help="overwrite an existing compose.yaml")
+    pg.add_argument("--secure", action="store_true",
+                    help="DDS Security: make keystore/ in the folder (deploy/keystore.py) and "
+                         "mount into each service the CAs, the governance and its own identity")
     pr = sub.add_parser("run", help="bring a generated swarm up, wait for its run, bring it down")
     pr.add_argument("folder", type=Path)
     pr.add_argument("--no-plot", action="store_true")

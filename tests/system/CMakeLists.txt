@@ -85,7 +85,10 @@ shoal_system_test(NAME compose_swarm_10 DOMAIN 121 TIMEOUT 600
                   TEST test_compose.ComposeSwarm.test_ten_drone_swarm_from_a_generated_file)
 shoal_system_test(NAME compose_restart DOMAIN 122 TIMEOUT 600 SERIAL
                   TEST test_compose.ComposeSwarm.test_a_crashed_drone_container_restarts_and_rejoins)
+shoal_system_test(NAME compose_swarm_secure DOMAIN 141 TIMEOUT 600
+                  TEST test_compose.ComposeSwarm.test_a_secure_swarm_flies_like_the_plain_one)
 set_tests_properties(system:compose_swarm_3 system:compose_swarm_10 system:compose_restart
+                     system:compose_swarm_secure
                      PROPERTIES FIXTURES_REQUIRED container_image)
 
 # Emulated hosts (network namespaces, root): a tag of their own per test.
@@ -93,6 +96,8 @@ shoal_system_test(NAME netns_multicast DOMAIN 123
                   TEST test_netns.EmulatedHosts.test_lockstep_across_hosts_with_multicast_discovery)
 shoal_system_test(NAME netns_unicast DOMAIN 124
                   TEST test_netns.EmulatedHosts.test_lockstep_across_hosts_with_unicast_discovery)
+shoal_system_test(NAME netns_secure DOMAIN 142 TIMEOUT 300
+                  TEST test_netns.EmulatedHosts.test_secure_lockstep_across_hosts_with_unicast_discovery)
 shoal_system_test(NAME netns_realtime DOMAIN 125 TIMEOUT 300 SERIAL
                   TEST test_netns.EmulatedHosts.test_realtime_mission_across_hosts)
 shoal_system_test(NAME netns_link_loss DOMAIN 126 TIMEOUT 300 SERIAL

@@ -22,12 +22,19 @@ class Bench(ShoalTestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn("DDS floor (ddsperf ping/pong, 12 B, loopback): one-way p50", r.stdout)
         rows = [l for l in r.stdout.splitlines() if l.startswith("| ") and "---" not in l]
-        self.assertEqual(len(rows), 2 + 3)  # two headers, paper + grid 3, realtime grid 3
-        for row in rows[1:3] + rows[4:]:
+        # Three headers; paper + grid 3; realtime grid 3; secure lockstep, p50, p99.
+        self.assertEqual(len(rows), 3 + 3 + 3)
+        for row in rows[1:3] + rows[4:5] + rows[6:]:
             self.assertTrue(row.rstrip().endswith("| ok |"), row)
+        sec = res_rows = [l for l in rows if l.startswith("| lockstep, paper") or
+                          l.startswith("| realtime 100 Hz, grid 3")]
+        self.assertEqual(len(res_rows), 3, sec)
         res = json.loads((self.out / "bench" / "bench.json").read_text())
         self.assertGreater(res["ddsperf_before"]["round_trip_us"], 0.0)
         self.assertGreater(res["lockstep"][0]["rtf"], 1.0)
+        for row in res["security"]:
+            self.assertGreater(row["secure"], 0.0, row)
+            self.assertGreater(row["plain"], 0.0, row)
         rt = res["realtime"][0]
         self.assertEqual(rt["steps"], 500)
         self.assertGreater(rt["lat_p50_us"], 0.0)

@@ -14,6 +14,8 @@ import time
 import unittest
 from pathlib import Path
 
+import yaml
+
 from shoal_system import SCENARIOS, SOURCE, ShoalTestCase, summary
 
 COMPOSE = SOURCE / "deploy" / "compose.py"
@@ -92,6 +94,29 @@ class ComposeFiles(ShoalTestCase):
             text = (folder / "compose.yaml").read_text()
             self.assertEqual(text.count('restart: "on-failure"'), len(ids))
 
+    def test_a_secure_compose_file_gives_each_service_only_its_own_key(self) -> None:
+        folder = self.out / "secure"
+        r = compose("generate", SCENARIOS / "paper-formation.yaml", folder, "--secure",
+                    "--bin-dir", self.bin)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        v = subprocess.run(["docker-compose", "-f", str(folder / "compose.yaml"), "config"],
+                           capture_output=True, text=True, check=False)
+        self.assertEqual(v.returncode, 0, v.stderr)
+        cfg = yaml.safe_load(v.stdout)["services"]
+        names = ["plant", "supervisor", "drone-1", "drone-2", "drone-3"]
+        self.assertEqual(sorted(cfg), sorted(names))
+        for name, svc in cfg.items():
+            self.assertIn("/etc/shoal/keystore", svc["command"])
+            mounts = " ".join(str(m) for m in svc["volumes"])
+            keys = [n for n in names if f"/etc/shoal/keystore/{n}" in mounts]
+            self.assertEqual(keys, [name], name)
+            self.assertIn("governance.p7s", mounts)
+            self.assertNotIn("/keystore/ca", mounts)  # the CA keys stay on the host
+        check = subprocess.run([sys.executable, str(SOURCE / "deploy" / "keystore.py"), "check",
+                                str(folder / "keystore")], capture_output=True, text=True,
+                               check=False)
+        self.assertEqual(check.returncode, 0, check.stderr)
+
     def test_bad_input_is_refused_with_a_reason(self) -> None:
         r = compose("generate", self.out / "nope.yaml", self.out / "a", "--bin-dir", self.bin)
         self.assertEqual(r.returncode, 1)
@@ -166,6 +191,20 @@ class ComposeSwarm(ShoalTestCase):
         for service in ("plant", "supervisor", "drone-1", "drone-2", "drone-3"):
             self.assertGreater((run / "logs" / f"{service}.log").stat().st_size, 0, service)
         self.assertTrue((run / "trajectories.png").is_file())
+        self.assertEqual(self.left_behind(project), [])
+
+    def test_a_secure_swarm_flies_like_the_plain_one(self) -> None:
+        folder, project = self.run_swarm(SCENARIOS / "paper-formation.yaml", "test-swarm-sec",
+                                         "--secure")
+        r = compose("run", folder, "--quiet", "--no-plot")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        run = folder / "runs" / "paper-formation"
+        self.harness(SCENARIOS / "paper-formation.yaml", self.out / "harness")
+        self.assertEqual(summary(run)["result"], "ok")
+        self.assertTrue(filecmp.cmp(run / "telemetry.csv", self.out / "harness" / "telemetry.csv",
+                                    shallow=False))
+        for service in ("plant", "supervisor", "drone-1", "drone-2", "drone-3"):
+            self.assertIn("DDS Security: identity", (run / "logs" / f"{service}.log").read_text())
         self.assertEqual(self.left_behind(project), [])
 
     def test_ten_drone_swarm_from_a_generated_file(self) -> None:

@@ -59,6 +59,12 @@ class EmulatedHosts(ShoalTestCase):
         self.assertEqual(xml.count("<Peer address="), 5)
         self.assert_same_flight_as_harness(self.out / "run")
 
+    def test_secure_lockstep_across_hosts_with_unicast_discovery(self) -> None:
+        r = self.launch_ns(self.out / "run", "--discovery", "unicast", "--secure")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("with DDS Security", r.stderr)
+        self.assert_same_flight_as_harness(self.out / "run")
+
     def test_realtime_mission_across_hosts(self) -> None:
         r = self.launch_ns(self.out / "run", "--clock", "realtime", "--rate", "10")
         self.assertEqual(r.returncode, 0, r.stderr)
