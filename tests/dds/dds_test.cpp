@@ -10,6 +10,7 @@
 //   167 signal watcher                         168 status liveliness
 //   169 adapters through DDS                   170 leak loop (199 under valgrind,
 //   171 reliability matching                       via SHOAL_DDS_LEAK_DOMAIN)
+//   172 sender partitions
 // Domain 300 is used as an invalid id (Cyclone accepts 0..232).
 
 #include <signal.h>
@@ -17,6 +18,7 @@
 
 #include <array>
 #include <atomic>
+#include <map>
 #include <bit>
 #include <catch2/catch.hpp>
 #include <chrono>
@@ -476,6 +478,9 @@ TEST_CASE("PlantStatus round trip preserves every field", "[roundtrip]") {
   in.latency_p99_us = g.D();
   in.latency_max_us = g.D();
   in.late_commands = g.I();
+  in.start_lateness_p99_us = g.D();
+  in.start_lateness_max_us = g.D();
+  in.rejected_samples = g.I();
   dds::Sample<shoal_PlantStatus> out;
   RoundTrip<shoal_PlantStatus>(156, in, out);
   CHECK(out->run_id == in.run_id);
@@ -489,6 +494,9 @@ TEST_CASE("PlantStatus round trip preserves every field", "[roundtrip]") {
   CHECK_SAME(out->latency_p99_us, in.latency_p99_us);
   CHECK_SAME(out->latency_max_us, in.latency_max_us);
   CHECK(out->late_commands == in.late_commands);
+  CHECK_SAME(out->start_lateness_p99_us, in.start_lateness_p99_us);
+  CHECK_SAME(out->start_lateness_max_us, in.start_lateness_max_us);
+  CHECK(out->rejected_samples == in.rejected_samples);
   CHECK(std::string(out->detail) == std::string(in.detail));
 }
 
@@ -568,6 +576,56 @@ TEST_CASE("Partitions isolate drones: drone/2 receives nothing written in drone/
   CHECK(reader2.MatchedWriters() == 0);
   CHECK(count_within(reader2, 1, 300ms) == 0);
   CHECK(writer3.MatchedReaders() == 2);
+}
+
+TEST_CASE("DroneSenders names the drone partition a sample's writer publishes in", "[partition]") {
+  const dds_domainid_t domain = 172;
+  dds::Participant drones(domain, dds::kLoopbackConfig);
+  dds::Participant plant(domain, dds::kLoopbackConfig);
+  dds::Topic<shoal_ThrustCommand> drone_topic(drones);
+  dds::Topic<shoal_ThrustCommand> plant_topic(plant);
+  dds::Subscriber all(plant, {dds::kAllDronesPartition, ""});
+  dds::Reader<shoal_ThrustCommand> reader(all, plant_topic);
+  dds::DroneSenders senders(reader.handle());
+
+  dds::Publisher pub2(drones, {dds::DronePartition(2)});
+  dds::Publisher pub_default(drones);
+  dds::Publisher pub_two(drones, {dds::DronePartition(2), dds::DronePartition(3)});
+  dds::Publisher pub_odd(drones, {"drone/2x"});
+  dds::Writer<shoal_ThrustCommand> w2(pub2, drone_topic);
+  dds::Writer<shoal_ThrustCommand> w_default(pub_default, drone_topic);
+  dds::Writer<shoal_ThrustCommand> w_two(pub_two, drone_topic);
+  dds::Writer<shoal_ThrustCommand> w_odd(pub_odd, drone_topic);
+  REQUIRE(reader.WaitForWriters(4, kMatchTimeout));
+  // Each writer claims to be drone 3; only the partition tells the truth.
+  std::map<std::int32_t, dds::Writer<shoal_ThrustCommand>*> by_tag{
+      {1, &w2}, {2, &w_default}, {3, &w_two}, {4, &w_odd}};
+  for (auto& [tag, w] : by_tag) {
+    shoal_ThrustCommand c{};
+    c.drone_id = 3;
+    c.step = static_cast<std::uint64_t>(tag);
+    REQUIRE(w->Write(c) == DDS_RETCODE_OK);
+  }
+  std::map<std::uint64_t, int> sender_of;
+  dds::Sample<shoal_ThrustCommand> c;
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (sender_of.size() < 4 && std::chrono::steady_clock::now() < deadline) {
+    if (reader.TakeOne(c) > 0) {
+      sender_of[c->step] = senders.DroneOf(c.info().publication_handle);
+    } else {
+      std::this_thread::sleep_for(5ms);
+    }
+  }
+  REQUIRE(sender_of.size() == 4);
+  CHECK(sender_of[1] == 2);   // drone/2
+  CHECK(sender_of[2] == -1);  // the default partition
+  CHECK(sender_of[3] == -1);  // two drone partitions: no single sender
+  CHECK(sender_of[4] == -1);  // not a drone partition
+  // Cached: the same answer for the same writer, and unknown handles are nobody.
+  dds_instance_handle_t w2_handle = 0;
+  REQUIRE(dds_get_instance_handle(w2.handle(), &w2_handle) == DDS_RETCODE_OK);
+  CHECK(senders.DroneOf(w2_handle) == 2);
+  CHECK(senders.DroneOf(0) == -1);
 }
 
 TEST_CASE("Transient-local RunControl reaches a late-joining reader", "[durability]") {
