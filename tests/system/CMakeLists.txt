@@ -120,6 +120,8 @@ shoal_system_test(NAME bench_smoke DOMAIN 134 TIMEOUT 300 SERIAL
 # DDS Security (test_security.py): a secure run, intruders, bad credentials.
 shoal_system_test(NAME secure_run DOMAIN 136 TIMEOUT 300
                   TEST test_security.Secure.test_a_secure_run_flies_as_the_plain_one_and_intruders_get_nothing)
+shoal_system_test(NAME secure_run_stolen_key DOMAIN 143 TIMEOUT 300
+                  TEST test_security.Secure.test_a_drone_cannot_speak_for_another_even_with_its_own_key)
 shoal_system_test(NAME insecure_run_intruder DOMAIN 137
                   TEST test_security.Secure.test_without_security_an_intruder_reads_and_injects)
 shoal_system_test(NAME secure_launch DOMAIN 138 TIMEOUT 300

@@ -51,6 +51,15 @@ class Secure(ShoalTestCase):
         out, err = p.communicate(timeout=timeout)
         self.assertEqual(p.returncode, 0, err)
 
+    def assert_harness_flight(self, run: Path) -> dict:
+        s = summary(run)
+        self.assertEqual(s["result"], "ok", s["reason"])
+        self.assertEqual(s["misses"], 0)
+        self.harness(MISSION, self.out / "harness")
+        self.assertTrue(filecmp.cmp(run / "telemetry.csv", self.out / "harness" / "telemetry.csv",
+                                    shallow=False))
+        return s
+
     def test_a_secure_run_flies_as_the_plain_one_and_intruders_get_nothing(self) -> None:
         ks = self.keystore(self.out / "keystore")
         other = self.keystore(self.out / "other-ca")
@@ -62,8 +71,6 @@ class Secure(ShoalTestCase):
             "drone 2 as drone 3": ["--keystore", str(ks), "--identity", "drone-2",
                                    "--listen-partition", "drone/3",
                                    "--command-partition", "drone/3"],
-            "drone 2 claiming 3": ["--keystore", str(ks), "--identity", "drone-2",
-                                   "--listen-partition", "drone/2", "--claim-id", "3"],
         }, seconds=4)
         self.finish(p)
         # Outsiders: discovery never completes, nothing in, nothing out.
@@ -78,27 +85,36 @@ class Secure(ShoalTestCase):
                      "reader shoal/ThrustCommand in drone/3", "writer shoal/RunControl"):
             self.assertIn("Not Allowed By Security", inside["refused"].get(what, ""), what)
         self.assertEqual(inside["received"]["measurements"], 0)
+        # Not one of their samples reached the plant or the supervisor, and
+        # the flight is exactly the plain one.
+        s = self.assert_harness_flight(run)
+        self.assertEqual(s["rejected_samples"], {"plant": 0, "supervisor": 0})
+        for name in ("plant", "supervisor", "drone-1", "drone-2", "drone-3"):
+            self.assertIn(f"DDS Security: identity /O=shoal/CN=shoal-{name} from",
+                          (run / "logs" / f"{name}.log").read_text())
+
+    def test_a_drone_cannot_speak_for_another_even_with_its_own_key(self) -> None:
+        ks = self.keystore(self.out / "keystore")
+        run = self.out / "secure"
+        p = self.start_run(run, "--keystore", str(ks), "--clock", "lockstep")
+        own = self.rogues({"drone 2 claiming 3": [
+            "--keystore", str(ks), "--identity", "drone-2", "--listen-partition", "drone/2",
+            "--claim-id", "3"]}, seconds=4)["drone 2 claiming 3"]
+        self.finish(p)
         # In its own partition it is drone 2 (the threat model: a stolen key
-        # is that drone), but a command it writes for drone 3 reaches the
-        # plant and is rejected there: the writer's partition says drone 2.
-        own = r["drone 2 claiming 3"]
+        # is that drone): it reads drone 2's measurements, not the commands,
+        # and may not send run control ...
         self.assertIn("writer shoal/RunControl", own["refused"])
         self.assertNotIn("writer shoal/ThrustCommand in drone/2", own["refused"])
         self.assertGreater(own["received"]["measurements"], 0)
         self.assertEqual(own["received"]["commands"], 0)
-        s = summary(run)
+        self.assertGreaterEqual(own["command_writer_matched_readers"], 1)
+        # ... and its commands for drone 3 reach the plant and are rejected
+        # there (the writer's partition says drone 2): the flight is untouched.
+        s = self.assert_harness_flight(run)
         self.assertGreater(s["rejected_samples"]["plant"], 0)
         self.assertIn("command for drone 3 written in drone 2's partition rejected",
                       (run / "logs" / "plant.log").read_text())
-        # And the flight is exactly the plain one: nothing reached a vehicle.
-        self.assertEqual(s["result"], "ok", s["reason"])
-        self.assertEqual(s["misses"], 0)
-        self.harness(MISSION, self.out / "harness")
-        self.assertTrue(filecmp.cmp(run / "telemetry.csv", self.out / "harness" / "telemetry.csv",
-                                    shallow=False))
-        for name in ("plant", "supervisor", "drone-1", "drone-2", "drone-3"):
-            self.assertIn(f"DDS Security: identity /O=shoal/CN=shoal-{name} from",
-                          (run / "logs" / f"{name}.log").read_text())
 
     def test_without_security_an_intruder_reads_and_injects(self) -> None:
         # The control experiment: the same intruder against a plain run.
