@@ -183,12 +183,11 @@ bool PlantNode::Configure(const shoal_RunControl& rc) {
   return true;
 }
 
-bool PlantNode::AllAnswered() const {
-  for (const Drone& d : drones_) {
-    if (d.lost) continue;
-    if (!d.got || d.acoustic_received < d.acoustic_sent) return false;
+void PlantNode::NoteAnswer(Drone& d) {
+  if (!d.answered && d.got && d.acoustic_received >= d.acoustic_sent) {
+    d.answered = true;
+    ++answered_;
   }
-  return true;
 }
 
 bool PlantNode::FromItsDrone(dds::DroneSenders& senders, const dds_sample_info_t& info,
@@ -228,6 +227,7 @@ void PlantNode::TakeInputs(std::uint64_t step) {
     d.tau = c->valid && tau.allFinite() ? tau : Vector3d::Zero();
     d.got = true;
     d.acoustic_sent = c->acoustic_sent;
+    NoteAnswer(d);
   }
   dds::Sample<shoal_AcousticOut> a;
   while (acoustic_.TakeOne(a) > 0) {
@@ -239,6 +239,7 @@ void PlantNode::TakeInputs(std::uint64_t step) {
       continue;
     }
     ++drones_[idx].acoustic_received;
+    NoteAnswer(drones_[idx]);
     acoustic_inbox_.emplace_back(
         idx, AcousticMessage{a->drone_id, dds::SecondsFromNs(a->sent_ns), a->formation_scale});
   }
@@ -271,10 +272,13 @@ void PlantNode::PublishTruth() {
 
 void PlantNode::Step(bool realtime, std::int64_t window_end_ns) {
   const std::uint64_t k = world_->step();
+  answered_ = 0;
+  std::size_t awaited = 0;  // live drones
   for (size_t i = 0; i < drones_.size(); ++i) {
     Drone& d = drones_[i];
-    d.got = false;
+    d.got = d.answered = false;
     if (d.lost) continue;
+    ++awaited;
     world_->Measure(static_cast<int>(i), m_);
     dds::ToIdl(m_, d.id, run_id_, wire_.get());
     d.published_wall_ns = WallNs();
@@ -289,7 +293,7 @@ void PlantNode::Step(bool realtime, std::int64_t window_end_ns) {
   std::array<dds_attach_t, 4> fired{};
   for (;;) {
     TakeInputs(k);
-    if (AllAnswered() || stop_) break;
+    if (answered_ >= awaited || stop_) break;
     const std::int64_t left = deadline - WallNs();
     if (left <= 0) break;
     waitset_.Wait(static_cast<dds_duration_t>(left), fired);

@@ -50,6 +50,7 @@ class PlantNode {
     // Acoustic messages the drone says it has sent in this run (cumulative,
     // from its latest command) and those received here so far.
     std::uint32_t acoustic_sent = 0, acoustic_received = 0;
+    bool answered = false;  ///< command and acoustic messages of this step all in
     int consecutive_misses = 0;
     bool thrust_timed_out = false;  // realtime: silent past thrust_timeout_s
     int thrust_timeouts = 0;        // how often in this run
@@ -67,7 +68,10 @@ class PlantNode {
                     std::int32_t drone_id, const char* what);
   void PublishTruth();
   void PublishStatus(shoal_PlantState state, const std::string& detail);
-  bool AllAnswered() const;
+  /// Counts drone `d` as answered for this step once its command and every
+  /// acoustic message it says it sent are in (O(1): the step's wait checks a
+  /// counter, not every drone, on each wake-up).
+  void NoteAnswer(Drone& d);
 
   PlantOptions opt_;
   dds::Participant participant_;
@@ -100,6 +104,7 @@ class PlantNode {
   std::vector<Drone> drones_;
   std::vector<std::pair<int, AcousticMessage>> acoustic_inbox_;
   long misses_ = 0, late_ = 0, rejected_ = 0;
+  std::size_t answered_ = 0;  ///< drones answered in the current step (NoteAnswer)
   std::vector<double> latencies_us_;
   std::vector<double> start_lateness_us_;  // realtime: step start - its schedule (us)
   std::vector<double> scratch_;            // for quantiles, reserved at configuration
