@@ -60,7 +60,7 @@ PlantNode::PlantNode(const PlantOptions& o)
       drones_sub_(participant_, {dds::kAllDronesPartition}),
       cmd_(drones_sub_, t_cmd_),
       acoustic_(drones_sub_, t_acoustic_),
-      truth_(participant_, t_truth_, dds::RecordingWriterQos()),
+      truth_(participant_, t_truth_),
       status_(participant_, t_status_),
       rc_(participant_, t_rc_),
       waitset_(participant_),

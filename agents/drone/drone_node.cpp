@@ -37,7 +37,7 @@ DroneNode::DroneNode(const DroneOptions& o)
       meas_(own_sub_, t_meas_),
       cmd_(own_pub_, t_cmd_),
       acoustic_(own_pub_, t_acoustic_),
-      tel_(own_pub_, t_tel_, dds::RecordingWriterQos()),
+      tel_(own_pub_, t_tel_),
       status_(own_pub_, t_status_),
       rc_(participant_, t_rc_),
       waitset_(participant_),

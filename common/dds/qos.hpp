@@ -41,15 +41,12 @@
 //   the lease (PLATFORM.md: 500 ms lease -> detected after about 405 ms;
 //   without it, the 10 s participant lease). The reader's lease must be >=
 //   the writer's to match (request-offered); use the same value on both ends.
-// - Recording: reliable, keep-last N. Recorders want every sample; keep-all
-//   would give back-pressure onto the plant and the drones (a slow recorder
-//   would slow the control loop, and in the realtime clock break its
-//   pacing), so the history is deep but bounded. The reader keeps 2048
-//   samples per instance (20 s at 100 Hz, about 0.3 s of a lockstep run) for
-//   a recorder that falls behind. The writer keeps 256 (2.56 s at 100 Hz,
-//   at least 50 ms of lockstep), the window in which a lost packet can be
-//   sent again: Cyclone holds a keep-last writer's whole history, and 2048
-//   telemetry samples took 7 MB of each drone's 18 MB.
+// - Recording: reliable, keep-last N (default 2048 samples per instance:
+//   20 s at 100 Hz in realtime, about 0.3 s of a lockstep run, ample for a
+//   lost packet's repair). Recorders want every sample; keep-all would give back-pressure
+//   onto the plant and the drones (a slow recorder would slow the control
+//   loop, and in the realtime clock break its pacing), so the history is
+//   deep but bounded.
 //
 // Readers and writers created without a QoS inherit their topic's QoS, so a
 // Topic<T> made from TopicTraits<T> carries the profile to both ends.
@@ -102,7 +99,6 @@ inline constexpr dds_duration_t kDefaultLivelinessLease = DDS_MSECS(500);
 inline constexpr std::int32_t kLockstepDepth = 8;
 inline constexpr std::int32_t kCommandDepth = 8;
 inline constexpr std::int32_t kDefaultRecordingDepth = 2048;
-inline constexpr std::int32_t kRecordingWriterDepth = 256;
 
 /// Settings of the profiles that a deployment may change.
 struct QosOptions {
@@ -118,8 +114,6 @@ Qos RunControlQos();
 Qos StatusQos(dds_duration_t liveliness_lease = kDefaultLivelinessLease);
 /// Throws std::invalid_argument when depth <= 0.
 Qos RecordingQos(std::int32_t depth = kDefaultRecordingDepth);
-/// The Recording profile of a writer: the repair window (see above).
-inline Qos RecordingWriterQos() { return RecordingQos(kRecordingWriterDepth); }
 /// The QoS of a profile; throws std::invalid_argument for invalid options.
 Qos MakeQos(Profile profile, const QosOptions& options = {});
 
