@@ -12,6 +12,17 @@ endif()
 
 option(SHOAL_BUILD_TESTS "Build the Catch2 and multi-process tests" ON)
 option(SHOAL_WERROR "Treat warnings as errors" OFF)
+# The libFuzzer targets (deploy/fuzz.sh): clang, and every target compiled
+# with AddressSanitizer, UndefinedBehaviorSanitizer and libFuzzer's coverage.
+option(SHOAL_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(SHOAL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SHOAL_FUZZ needs clang (CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 set(SHOAL_WARNINGS -Wall -Wextra -Wshadow -Wold-style-cast)
 if(SHOAL_WERROR)
@@ -43,4 +54,7 @@ unset(CMAKE_RUNTIME_OUTPUT_DIRECTORY)
 if(SHOAL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SHOAL_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -34,6 +34,7 @@ import json
 import os
 import platform
 import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -180,11 +181,12 @@ def main(argv: list[str]) -> int:
 def security(a, out: Path, bin_dir: Path, res: dict, sizes: list[int], note) -> list[dict]:
     """Secure runs beside their plain twins: the paper mission and 3 drones at 100 Hz."""
     ks = out / "keystore"
-    r = subprocess.run([sys.executable, str(KEYSTORE), "make", str(ks), "--drones",
-                        ",".join(str(i) for i in range(1, 101)), "--force"],
+    r = subprocess.run([sys.executable, str(KEYSTORE), "make", str(ks), "--drones", "1,2,3",
+                        "--domains", str(a.domain), "--force"],
                        capture_output=True, text=True, check=False)
     if r.returncode != 0:
         raise BenchError(f"keystore: {r.stderr.strip()}")
+    shutil.rmtree(ks / "ca")  # the CA keys are not needed to run, and not kept
     note("lockstep with DDS Security, the paper's formation mission")
     plain = res["lockstep"][0]
     s = launch(PAPER, out / "secure-lockstep-paper", a.domain, bin_dir, "--keystore", str(ks))
@@ -209,6 +211,8 @@ def security(a, out: Path, bin_dir: Path, res: dict, sizes: list[int], note) -> 
 
 def lockstep_row(s: dict) -> dict:
     steps = s["steps"]
+    if not steps:
+        raise BenchError(f"a lockstep run made no step ({s['result']}: {s.get('reason')})")
     return {"result": s["result"], "steps": steps, "wall_s": s["wall_time_s"],
             "step_us": s["wall_time_s"] / steps * 1e6, "rtf": s["real_time_factor"],
             "misses": s["misses"], **proc_figures(s)}
@@ -266,10 +270,11 @@ def table(res: dict) -> str:
             "|---|---|---|---|---|---|---|---|",
         ]
         for r in res["security"]:
+            f = lambda v: "-" if v is None else f"{v:.0f}"  # noqa: E731
             ratio = "-" if not r["plain"] or r["secure"] is None else \
                 f"{r['secure'] / r['plain']:.2f}"
-            lines.append(f"| {r['case']} | {r['measure']} | {r['plain']:.0f} | "
-                         f"{r['secure']:.0f} | {ratio} | {r['plant_cpu_s']:.2f} | "
+            lines.append(f"| {r['case']} | {r['measure']} | {f(r['plain'])} | "
+                         f"{f(r['secure'])} | {ratio} | {r['plant_cpu_s']:.2f} | "
                          f"{r['drone_rss_mb_max']:.1f} | {r['result']} |")
     return "\n".join(lines)
 

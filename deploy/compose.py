@@ -228,20 +228,38 @@ def compose_text(project: str, ids: list[int], image: str, domain: int, run_name
     return "\n".join(lines)
 
 
-def make_keystore(ks: Path, ids: list[int]) -> None:
-    """A new keystore for the swarm, each identity readable by the image's user."""
+def make_keystore(ks: Path, ids: list[int], domain: int) -> None:
+    """A new keystore for the swarm, each identity readable by the image's user.
+
+    The services run as IMAGE_UID and their keys are 0600, so each identity
+    folder goes to that user: by chown as root, or through podman's user
+    namespace (`podman unshare chown`) for a rootless engine. The CA keys are
+    not kept: the swarm does not need them.
+    """
+    if domain > 230:
+        raise ComposeError(f"--secure: domain {domain} is above 230, where Cyclone's DDS "
+                           f"Security documents stop; pick --domain 0-230")
     r = subprocess.run([sys.executable, str(KEYSTORE), "make", str(ks), "--drones",
-                        ",".join(map(str, ids)), "--force"], capture_output=True, text=True,
-                       check=False)
+                        ",".join(map(str, ids)), "--domains", str(domain), "--force"],
+                       capture_output=True, text=True, check=False)
     if r.returncode != 0:
         raise ComposeError(f"--secure: {r.stderr.strip()}")
+    shutil.rmtree(ks / "ca")
+    identities = [d for d in ks.iterdir() if (d / "key.pem").is_file()]
     if os.geteuid() == 0:
-        # The services run as IMAGE_UID and their keys are 0600: give each
-        # identity folder to that user (the CA keys stay root's).
-        for d in ks.iterdir():
-            if (d / "key.pem").is_file():
-                for f in (d, *d.iterdir()):
-                    os.chown(f, IMAGE_UID, IMAGE_UID)
+        for d in identities:
+            for f in (d, *d.iterdir()):
+                os.chown(f, IMAGE_UID, IMAGE_UID)
+        return
+    if shutil.which("podman") is None:
+        raise ComposeError("--secure as a user needs podman (its user namespace gives the keys "
+                           f"to the image's user {IMAGE_UID}); or run as root")
+    u = subprocess.run(["podman", "unshare", "chown", "-R", f"{IMAGE_UID}:{IMAGE_UID}",
+                        *map(str, identities)], capture_output=True, text=True, check=False,
+                       env=container_env())
+    if u.returncode != 0:
+        raise ComposeError(f"--secure: cannot give the keys to the image's user {IMAGE_UID}: "
+                           f"{u.stderr.strip()}")
 
 
 def generate(a: argparse.Namespace) -> int:
@@ -270,7 +288,7 @@ def generate(a: argparse.Namespace) -> int:
     if dds_config != (folder / "cyclonedds.xml").resolve():
         shutil.copyfile(dds_config, folder / "cyclonedds.xml")
     if a.secure:
-        make_keystore(folder / "keystore", ids)
+        make_keystore(folder / "keystore", ids, a.domain)
     text = compose_text(project_name(folder), ids, a.image, a.domain, run_name, a.clock, a.rate,
                         a.ready_timeout_s, scenario.stem, a.secure)
     tmp = compose.with_suffix(".yaml.tmp")

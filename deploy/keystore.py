@@ -23,8 +23,9 @@ DroneTelemetry and DroneStatus only in its partition drone/N and reads only
 Measurement in drone/N and RunControl; only the plant publishes Measurement
 and GroundTruth; only the supervisor publishes RunControl.
 
-`check` verifies every signature and certificate against its CA and that no
-certificate or permission expires within the margin (exit 1, naming the file).
+`check` verifies every signature and certificate against its CA, that no
+certificate or permissions grant ends within the margin, and that no private
+key is readable by others (exit 1, naming the file).
 """
 
 from __future__ import annotations
@@ -257,10 +258,21 @@ def check(out: Path, margin_days: float) -> list[str]:
     docs = [out / "governance.p7s", *[out / n / "permissions.p7s" for n in names]]
     for doc in docs:
         try:
-            openssl("smime", "-verify", "-in", str(doc), "-CAfile", str(out / "permissions_ca.pem"),
-                    "-text", "-out", os.devnull)
+            text = openssl("smime", "-verify", "-in", str(doc), "-CAfile",
+                           str(out / "permissions_ca.pem"), "-text").decode(errors="replace")
         except KeystoreError as e:
             problems.append(f"{doc}: not signed by {out / 'permissions_ca.pem'} ({e})")
+            continue
+        if doc.name == "permissions.p7s":
+            m = re.search(r"<not_after>\s*(\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2})", text)
+            if not m:
+                problems.append(f"{doc}: no <validity><not_after> in the grant")
+            else:
+                end = datetime.datetime.strptime(m.group(1), "%Y-%m-%dT%H:%M:%S").replace(
+                    tzinfo=datetime.timezone.utc)
+                if end < limit:
+                    problems.append(f"{doc}: the grant ends {end:%Y-%m-%d %H:%M} UTC, within "
+                                    f"the margin of {margin_days:g} days")
     for n in names:
         cert, key = out / n / "cert.pem", out / n / "key.pem"
         try:

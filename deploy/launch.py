@@ -34,6 +34,7 @@ import datetime
 import json
 import os
 import random
+import shutil
 import signal
 import subprocess
 import sys
@@ -409,7 +410,7 @@ class Launcher:
                   f"DDS packets", file=sys.stderr, flush=True)
         self.keystore = None
         if a.secure:
-            self.keystore = self.prepare_keystore(a, scenario, ids, out)
+            self.keystore = self.prepare_keystore(a, scenario, ids, domain, out)
         print(f"shoal-launch: {scenario.name}: plant, {len(ids)} drones, supervisor on DDS "
               f"domain {domain}{' with DDS Security' if self.keystore else ''}; logs in {logs}",
               file=sys.stderr, flush=True)
@@ -420,7 +421,8 @@ class Launcher:
         except netns.NetnsError as e:
             raise LaunchError(f"--netns: {e}") from e
 
-    def prepare_keystore(self, a, scenario: Path, ids: list[int], out: Path) -> Path:
+    def prepare_keystore(self, a, scenario: Path, ids: list[int], domain: int,
+                         out: Path) -> Path:
         """The keystore to run with: --keystore (checked to hold every identity), or a new one."""
         if a.keystore is not None:
             ks = a.keystore.resolve()
@@ -431,12 +433,17 @@ class Launcher:
                                   f"(make one with deploy/keystore.py make --scenario "
                                   f"{scenario})")
             return ks
+        if domain > 230:
+            raise LaunchError(f"--secure: domain {domain} is above 230, where Cyclone's DDS "
+                              f"Security documents stop; pick --domain 0-230")
         ks = out / "keystore"
         r = subprocess.run([sys.executable, str(KEYSTORE), "make", str(ks), "--drones",
-                            ",".join(map(str, ids)), "--force"], capture_output=True, text=True,
-                           check=False)
+                            ",".join(map(str, ids)), "--domains", str(domain), "--force"],
+                           capture_output=True, text=True, check=False)
         if r.returncode != 0:
             raise LaunchError(f"--secure: cannot make a keystore: {r.stderr.strip()}")
+        # The run needs no CA key: none is left in the run folder.
+        shutil.rmtree(ks / "ca")
         return ks
 
     def run_on(self, hosts, a, env, plant, drone, supervisor, scenario, ids, domain,

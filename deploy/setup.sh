@@ -4,7 +4,8 @@
 #   deploy/setup.sh          build and run (the mission, the launcher, sweeps)
 #   deploy/setup.sh --test   also what the tests use: podman, podman-compose,
 #                            docker-compose and debootstrap for the container
-#                            swarms, iproute2 and nftables for emulated hosts
+#                            swarms, iproute2 and nftables for emulated hosts,
+#                            clang for the fuzz test (deploy/fuzz.sh)
 set -euo pipefail
 
 packages=(
@@ -20,6 +21,7 @@ if [ "${1:-}" = "--test" ]; then
     podman podman-compose docker-compose debootstrap runc containernetworking-plugins
     iptables uidmap slirp4netns fuse-overlayfs
     iproute2 nftables
+    clang
   )
 elif [ -n "${1:-}" ]; then
   echo "setup: unknown argument '$1' (expected nothing or --test)" >&2

@@ -184,9 +184,14 @@ bool PlantNode::Configure(const shoal_RunControl& rc) {
 }
 
 void PlantNode::NoteAnswer(Drone& d) {
-  if (!d.answered && d.got && d.acoustic_received >= d.acoustic_sent) {
-    d.answered = true;
+  if (d.lost) return;  // not awaited: its answers must not end the wait
+  const bool now = d.got && d.acoustic_received >= d.acoustic_sent;
+  if (now == d.answered) return;
+  d.answered = now;  // a second command may say more acoustic messages are coming
+  if (now) {
     ++answered_;
+  } else {
+    --answered_;
   }
 }
 
@@ -197,9 +202,7 @@ bool PlantNode::FromItsDrone(dds::DroneSenders& senders, const dds_sample_info_t
   // Logged the first few times, then every 1000th.
   if (++rejected_ <= 3 || rejected_ % 1000 == 0) {
     spdlog::warn("{} for drone {} written in {} rejected ({} so far)", what, drone_id,
-                 sender < 0 ? std::string("no single drone partition")
-                            : "drone " + std::to_string(sender) + "'s partition",
-                 rejected_);
+                 dds::SenderText(sender), rejected_);
   }
   return false;
 }
@@ -207,9 +210,13 @@ bool PlantNode::FromItsDrone(dds::DroneSenders& senders, const dds_sample_info_t
 void PlantNode::TakeInputs(std::uint64_t step) {
   dds::Sample<shoal_ThrustCommand> c;
   const std::int64_t now = WallNs();
+  cmd_senders_.Poll();
+  acoustic_senders_.Poll();
+  // The sender first: a sample from the wrong partition is counted whatever
+  // run it claims to belong to.
   while (cmd_.TakeOne(c) > 0) {
-    if (c->run_id != run_id_) continue;
     if (!FromItsDrone(cmd_senders_, c.info(), c->drone_id, "command")) continue;
+    if (c->run_id != run_id_) continue;
     const int idx = world_->IndexOf(c->drone_id);
     if (idx < 0) {
       spdlog::warn("command from unknown drone id {} ignored", c->drone_id);
@@ -231,8 +238,8 @@ void PlantNode::TakeInputs(std::uint64_t step) {
   }
   dds::Sample<shoal_AcousticOut> a;
   while (acoustic_.TakeOne(a) > 0) {
-    if (a->run_id != run_id_) continue;
     if (!FromItsDrone(acoustic_senders_, a.info(), a->drone_id, "acoustic message")) continue;
+    if (a->run_id != run_id_) continue;
     const int idx = world_->IndexOf(a->drone_id);
     if (idx < 0) {
       spdlog::warn("acoustic message from unknown drone id {} ignored", a->drone_id);

@@ -33,3 +33,9 @@ add_test(NAME scripts:deploy_scripts
 set_tests_properties(scripts:deploy_scripts PROPERTIES LABELS scripts TIMEOUT 120
                      ENVIRONMENT "SHOAL_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
 add_subdirectory(bench)
+
+# The scenario loader under libFuzzer for 60 s, in a clang build of its own
+# (<build>/fuzz); any crash, sanitizer finding, stray exception or hang fails.
+add_test(NAME fuzz:scenario_loader COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/fuzz.sh 60)
+set_tests_properties(fuzz:scenario_loader PROPERTIES LABELS fuzz TIMEOUT 900
+                     ENVIRONMENT "SHOAL_FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz")

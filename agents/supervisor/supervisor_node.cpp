@@ -120,6 +120,7 @@ SupervisorNode::StepRecord& SupervisorNode::At(std::uint64_t step) {
 }
 
 void SupervisorNode::TakeStatus() {
+  dstatus_senders_.Poll();
   dds::SampleBuffer<shoal_DroneStatus, 16> ds;
   for (std::int32_t n; (n = dstatus_.TakeInto(ds)) > 0;) {
     for (std::int32_t i = 0; i < n; ++i) {
@@ -293,17 +294,17 @@ bool SupervisorNode::FromItsDrone(dds::DroneSenders& senders, const dds_sample_i
   if (sender == drone_id) return true;
   if (++rejected_ <= 3) {
     Event(fmt::format("{} for drone {} written in {} rejected", what, drone_id,
-                      sender < 0 ? std::string("no single drone partition")
-                                 : fmt::format("drone {}'s partition", sender)));
+                      dds::SenderText(sender)));
   }
   return false;
 }
 
 void SupervisorNode::TakeTelemetry() {
+  tel_senders_.Poll();
   dds::Sample<shoal_DroneTelemetry> t;
   while (tel_.TakeOne(t) > 0) {
-    if (t->run_id != run_id_) continue;
     if (!FromItsDrone(tel_senders_, t.info(), t->drone_id, "telemetry")) continue;
+    if (t->run_id != run_id_) continue;
     auto it = index_of_.find(t->drone_id);
     if (it == index_of_.end()) {
       if (unknown_ids_++ == 0) Event(fmt::format("telemetry from unknown drone id {} ignored", t->drone_id));

@@ -38,8 +38,10 @@ inline void AddSecurityOptions(CLI::App& app, SecurityOptions& o) {
 inline std::optional<dds::SecurityFiles> LoadSecurity(const SecurityOptions& o,
                                                       const std::string& name) {
   if (o.keystore.empty()) return std::nullopt;
-  if (!std::filesystem::is_directory(o.keystore)) {
-    throw dds::SecurityError("--keystore " + o.keystore + ": no such folder");
+  std::error_code ec;
+  if (!std::filesystem::is_directory(o.keystore, ec)) {
+    throw dds::SecurityError("--keystore " + o.keystore + ": " +
+                             (ec ? ec.message() : std::string("no such folder")));
   }
   dds::SecurityFiles files = dds::KeystoreFiles(o.keystore, name);
   const auto margin = std::chrono::seconds(std::llround(o.margin_h * 3600.0));

@@ -43,10 +43,14 @@
 //   the writer's to match (request-offered); use the same value on both ends.
 // - Recording: reliable, keep-last N (default 2048 samples per instance:
 //   20 s at 100 Hz in realtime, about 0.3 s of a lockstep run, ample for a
-//   lost packet's repair). Recorders want every sample; keep-all would give back-pressure
-//   onto the plant and the drones (a slow recorder would slow the control
-//   loop, and in the realtime clock break its pacing), so the history is
-//   deep but bounded.
+//   lost packet's repair). Recorders want every sample; keep-all would give
+//   back-pressure onto the plant and the drones (a slow recorder would slow
+//   the control loop, and in the realtime clock break its pacing), so the
+//   history is deep but bounded. The writer's history is the repair window
+//   and costs memory (Cyclone holds a keep-last writer's whole history: 2048
+//   telemetry samples are about 6.5 MB of a drone's 18.5 MB); 256 saved that
+//   but left 1561 telemetry gaps in a loaded lockstep run across network
+//   namespaces, where 2048 leaves none.
 //
 // Readers and writers created without a QoS inherit their topic's QoS, so a
 // Topic<T> made from TopicTraits<T> carries the profile to both ends.

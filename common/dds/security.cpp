@@ -145,6 +145,7 @@ SecurityCheck CheckSecurity(const SecurityFiles& f, std::chrono::seconds margin)
   const auto margin_text = std::to_string(margin.count()) + " s";
 
   // The key: present, a key, and private to its owner.
+  std::unique_ptr<EVP_PKEY, Deleter<EVP_PKEY, EVP_PKEY_free>> key;
   {
     BioPtr bio = OpenFile(f.private_key);
     struct stat st {};
@@ -154,9 +155,12 @@ SecurityCheck CheckSecurity(const SecurityFiles& f, std::chrono::seconds margin)
       Fail(f.private_key, std::string("readable by group or others (mode ") + mode +
                               "); chmod 600 it");
     }
-    std::unique_ptr<EVP_PKEY, Deleter<EVP_PKEY, EVP_PKEY_free>> key(
-        PEM_read_bio_PrivateKey(bio.get(), nullptr, nullptr, nullptr));
-    if (!key) Fail(f.private_key, "not a PEM private key (" + OpensslErrors() + ")");
+    // Never a pass-phrase prompt: an encrypted key is refused, not waited on.
+    pem_password_cb* no_passphrase = [](char*, int, int, void*) -> int { return -1; };
+    key.reset(PEM_read_bio_PrivateKey(bio.get(), nullptr, no_passphrase, nullptr));
+    if (!key) {
+      Fail(f.private_key, "not an unencrypted PEM private key (" + OpensslErrors() + ")");
+    }
   }
 
   // The certificate: issued by the identity CA, valid now and past the margin.
@@ -170,6 +174,9 @@ SecurityCheck CheckSecurity(const SecurityFiles& f, std::chrono::seconds margin)
     const int err = X509_STORE_CTX_get_error(ctx.get());
     Fail(f.certificate, std::string("does not verify against ") + f.identity_ca.string() + ": " +
                             X509_verify_cert_error_string(err));
+  }
+  if (X509_check_private_key(cert.get(), key.get()) != 1) {
+    Fail(f.private_key, "is not the key of " + f.certificate.string());
   }
   const Clock::time_point cert_end = TimeOf(X509_get0_notAfter(cert.get()));
   if (cert_end < limit) {

@@ -1,5 +1,7 @@
 #include "scenario/scenario.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -893,23 +895,83 @@ std::uint64_t Scenario::Steps() const {
 
 // ------------------------------------------------------------------- loading
 
+namespace {
+
+/// Records where each document's first node starts (and nothing else).
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  bool seen = false;
+  YAML::Mark first;
+  void OnDocumentStart(const YAML::Mark&) override { seen = false; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { Note(m); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { Note(m); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                const std::string&) override {
+    Note(m);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    Note(m);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    Note(m);
+  }
+  void OnMapEnd() override {}
+
+ private:
+  void Note(const YAML::Mark& m) {
+    if (!seen) first = m;
+    seen = true;
+  }
+};
+
+/// How many YAML documents the text holds (0, 1, or 2 meaning "more"), and
+/// where the second starts. Not YAML::LoadAll: yaml-cpp 0.7 loops forever
+/// (allocating) on some malformed streams such as ",#", where each call
+/// returns a null document without consuming input. A document that starts
+/// where the previous one did is that loop: a syntax error.
+int CountDocuments(const Reader& r, const std::string& text, YAML::Mark& second) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentStarts starts;
+  int docs = 0;
+  YAML::Mark previous;
+  previous.pos = -1;
+  while (docs < 2 && parser.HandleNextDocument(starts)) {
+    if (starts.seen && starts.first.pos == previous.pos) {
+      r.FailLine(starts.first.line + 1, "",
+                 "YAML syntax error: unexpected content (the parser cannot go on)");
+    }
+    previous = starts.first;
+    if (++docs == 2) second = starts.first;
+  }
+  return docs;
+}
+
+}  // namespace
+
 Scenario ParseScenario(const std::string& yaml_text, const std::string& origin) {
   Reader r(origin);
-  std::vector<Node> docs;
+  Node doc;
   try {
-    docs = YAML::LoadAll(yaml_text);
+    YAML::Mark second;
+    const int docs = CountDocuments(r, yaml_text, second);
+    if (docs > 1) {
+      r.FailLine(second.line + 1, "", "more than one YAML document; a scenario holds exactly one");
+    }
+    if (docs == 1) doc = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
     r.FailLine(e.mark.line + 1, "", "YAML syntax error: " + e.msg);
   }
-  if (docs.empty() || docs[0].IsNull()) {
+  if (!doc || doc.IsNull()) {
     r.FailLine(1, "", "the document is empty; expected a mapping with at least name and vehicles");
-  }
-  if (docs.size() > 1) {
-    r.FailLine(LineOf(docs[1]), "", "more than one YAML document; a scenario holds exactly one");
   }
   Scenario s;
   try {
-    ParseRoot(r, docs[0], s);
+    ParseRoot(r, doc, s);
   } catch (const YAML::Exception& e) {  // not expected: the reader checks types first
     r.FailLine(e.mark.line + 1, "", e.msg);
   }

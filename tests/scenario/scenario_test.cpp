@@ -289,6 +289,15 @@ TEST_CASE("YAML syntax errors name the file and line", "[scenario]") {
              Contains("inline.yaml:8: more than one YAML document"));
 }
 
+TEST_CASE("streams that make yaml-cpp's LoadAll loop forever are syntax errors", "[scenario]") {
+  // Found by the fuzzer (tests/fuzz): yaml-cpp 0.7's LoadAll never returns
+  // on these (a null document per call, no input consumed, memory growing).
+  for (const char* text : {",#", ",", "\n,\n", ",n#> 2t,0,nP"}) {
+    CAPTURE(text);
+    CHECK_THAT(ErrorOf(text), Contains("inline.yaml:") && Contains("YAML syntax error"));
+  }
+}
+
 TEST_CASE("a truncated file is rejected", "[scenario]") {
   const std::string path = FixturePath("complete.yaml");
   const std::string text = ReadText(path);

@@ -8,10 +8,11 @@
 //
 // It tries to create: a Measurement reader and a ThrustCommand reader in
 // --listen-partition (default "drone/*"), a RunControl reader, a
-// ThrustCommand writer in --command-partition (default "drone/2") and a
-// RunControl writer. For S seconds it counts what it receives, and every
-// 10 ms writes a ThrustCommand with drone_id --claim-id (default 3), the run
-// id from the RunControl it saw and the step of the newest Measurement.
+// ThrustCommand and a DroneStatus writer in --command-partition (default
+// "drone/2") and a RunControl writer. For S seconds it counts what it
+// receives, and every 10 ms writes a ThrustCommand and a DroneStatus with
+// drone_id --claim-id (default 3), the run id from the RunControl it saw (0
+// if none) and the step of the newest Measurement.
 // Prints one JSON object: what was refused (and why), what was received, how
 // many readers its command writer ever matched and how many it wrote.
 // Exits 0; 3 when the participant itself is refused; 2 on bad flags.
@@ -89,6 +90,7 @@ int main(int argc, char** argv) {
   shoal::dds::Topic<shoal_Measurement> t_meas(p);
   shoal::dds::Topic<shoal_ThrustCommand> t_cmd(p);
   shoal::dds::Topic<shoal_RunControl> t_rc(p);
+  shoal::dds::Topic<shoal_DroneStatus> t_status(p);
   auto listen_sub = Try(refused, "subscriber " + listen_partition, [&] {
     return std::make_unique<shoal::dds::Subscriber>(p, std::vector<std::string>{listen_partition});
   });
@@ -98,6 +100,7 @@ int main(int argc, char** argv) {
   std::unique_ptr<shoal::dds::Reader<shoal_Measurement>> meas;
   std::unique_ptr<shoal::dds::Reader<shoal_ThrustCommand>> cmds;
   std::unique_ptr<shoal::dds::Writer<shoal_ThrustCommand>> cmd_writer;
+  std::unique_ptr<shoal::dds::Writer<shoal_DroneStatus>> status_writer;
   if (listen_sub) {
     if (auto r = Try(refused, "reader shoal/Measurement in " + listen_partition, [&] {
           return std::make_unique<shoal::dds::Reader<shoal_Measurement>>(
@@ -119,6 +122,11 @@ int main(int argc, char** argv) {
         })) {
       cmd_writer = std::move(*w);
     }
+    if (auto w = Try(refused, "writer shoal/DroneStatus in " + command_partition, [&] {
+          return std::make_unique<shoal::dds::Writer<shoal_DroneStatus>>(**command_pub, t_status);
+        })) {
+      status_writer = std::move(*w);
+    }
   }
   std::unique_ptr<shoal::dds::Reader<shoal_RunControl>> rc;
   if (auto r = Try(refused, "reader shoal/RunControl", [&] {
@@ -133,8 +141,8 @@ int main(int argc, char** argv) {
     rc_writer = std::move(*w);
   }
 
-  long n_meas = 0, n_cmds = 0, n_rc = 0, written = 0;
-  std::int32_t matched = 0;
+  long n_meas = 0, n_cmds = 0, n_rc = 0, written = 0, statuses = 0;
+  std::int32_t matched = 0, status_matched = 0;
   std::uint64_t run_id = 0, step = 0;
   shoal::dds::Sample<shoal_Measurement> m;
   shoal::dds::Sample<shoal_ThrustCommand> c;
@@ -160,11 +168,22 @@ int main(int argc, char** argv) {
       if (cmd_writer->Write(cmd) >= 0) ++written;
       matched = std::max(matched, cmd_writer->MatchedReaders());
     }
+    if (status_writer) {
+      shoal_DroneStatus st{};
+      st.drone_id = claim_id;
+      st.run_id = run_id;
+      st.step = step;
+      st.state = shoal_DRONE_FAILSAFE;  // would end the run if it were believed
+      if (status_writer->Write(st) >= 0) ++statuses;
+      status_matched = std::max(status_matched, status_writer->MatchedReaders());
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   out["received"] = {{"measurements", n_meas}, {"commands", n_cmds}, {"run_control", n_rc}};
   out["commands_written"] = written;
   out["command_writer_matched_readers"] = matched;
+  out["statuses_written"] = statuses;
+  out["status_writer_matched_readers"] = status_matched;
   std::cout << out.dump() << "\n";
   return 0;
 }

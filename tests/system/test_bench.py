@@ -26,9 +26,9 @@ class Bench(ShoalTestCase):
         self.assertEqual(len(rows), 3 + 3 + 3)
         for row in rows[1:3] + rows[4:5] + rows[6:]:
             self.assertTrue(row.rstrip().endswith("| ok |"), row)
-        sec = res_rows = [l for l in rows if l.startswith("| lockstep, paper") or
-                          l.startswith("| realtime 100 Hz, grid 3")]
-        self.assertEqual(len(res_rows), 3, sec)
+        secure = [l for l in rows if l.startswith("| lockstep, paper") or
+                  l.startswith("| realtime 100 Hz, grid 3")]
+        self.assertEqual(len(secure), 3, secure)
         res = json.loads((self.out / "bench" / "bench.json").read_text())
         self.assertGreater(res["ddsperf_before"]["round_trip_us"], 0.0)
         self.assertGreater(res["lockstep"][0]["rtf"], 1.0)

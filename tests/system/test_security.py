@@ -34,8 +34,10 @@ class Secure(ShoalTestCase):
         self.wait_for_text(out / "logs" / "supervisor.log", "[info] start", 60)
         return p
 
-    def rogues(self, specs: dict[str, list[str]], seconds: float) -> dict[str, dict]:
-        """Runs the intruders side by side; their JSON reports by name."""
+    def rogues(self, specs: dict[str, list[str]], seconds: float,
+               run: subprocess.Popen | None = None) -> dict[str, dict]:
+        """Runs the intruders side by side; their JSON reports by name. With
+        `run`, checks that the run was still flying when they finished."""
         procs = {name: subprocess.Popen([str(ROGUE), "--domain", str(self.domain), "--seconds",
                                          str(seconds), *argv], env=self.env, text=True,
                                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
@@ -45,6 +47,8 @@ class Secure(ShoalTestCase):
             out, err = p.communicate(timeout=seconds + 60)
             self.assertIn(p.returncode, (0, 3), f"{name}: {err}")
             reports[name] = json.loads(out.strip().splitlines()[-1])
+        if run is not None:
+            self.assertIsNone(run.poll(), "the run ended before the intruders did")
         return reports
 
     def finish(self, p: subprocess.Popen, timeout: float = 240) -> None:
@@ -71,22 +75,26 @@ class Secure(ShoalTestCase):
             "drone 2 as drone 3": ["--keystore", str(ks), "--identity", "drone-2",
                                    "--listen-partition", "drone/3",
                                    "--command-partition", "drone/3"],
-        }, seconds=4)
+        }, seconds=4, run=p)
         self.finish(p)
         # Outsiders: discovery never completes, nothing in, nothing out.
         for name in ("no credentials", "another CA"):
             self.assertEqual(r[name]["received"],
                              {"measurements": 0, "commands": 0, "run_control": 0}, name)
             self.assertEqual(r[name]["command_writer_matched_readers"], 0, name)
+            self.assertEqual(r[name]["status_writer_matched_readers"], 0, name)
             self.assertGreater(r[name]["commands_written"], 100, name)
+            self.assertGreater(r[name]["statuses_written"], 100, name)
         # Drone 2's identity: nothing of drone 3's, no run control of its own.
         inside = r["drone 2 as drone 3"]
         for what in ("reader shoal/Measurement in drone/3", "writer shoal/ThrustCommand in drone/3",
-                     "reader shoal/ThrustCommand in drone/3", "writer shoal/RunControl"):
+                     "writer shoal/DroneStatus in drone/3", "reader shoal/ThrustCommand in drone/3",
+                     "writer shoal/RunControl"):
             self.assertIn("Not Allowed By Security", inside["refused"].get(what, ""), what)
         self.assertEqual(inside["received"]["measurements"], 0)
-        # Not one of their samples reached the plant or the supervisor, and
-        # the flight is exactly the plain one.
+        # Not one of their samples reached the plant or the supervisor (which
+        # count any sample from a wrong partition, whatever run it claims),
+        # and the flight is exactly the plain one.
         s = self.assert_harness_flight(run)
         self.assertEqual(s["rejected_samples"], {"plant": 0, "supervisor": 0})
         for name in ("plant", "supervisor", "drone-1", "drone-2", "drone-3"):
@@ -99,7 +107,7 @@ class Secure(ShoalTestCase):
         p = self.start_run(run, "--keystore", str(ks), "--clock", "lockstep")
         own = self.rogues({"drone 2 claiming 3": [
             "--keystore", str(ks), "--identity", "drone-2", "--listen-partition", "drone/2",
-            "--claim-id", "3"]}, seconds=4)["drone 2 claiming 3"]
+            "--claim-id", "3"]}, seconds=4, run=p)["drone 2 claiming 3"]
         self.finish(p)
         # In its own partition it is drone 2 (the threat model: a stolen key
         # is that drone): it reads drone 2's measurements, not the commands,
@@ -109,10 +117,15 @@ class Secure(ShoalTestCase):
         self.assertGreater(own["received"]["measurements"], 0)
         self.assertEqual(own["received"]["commands"], 0)
         self.assertGreaterEqual(own["command_writer_matched_readers"], 1)
-        # ... and its commands for drone 3 reach the plant and are rejected
-        # there (the writer's partition says drone 2): the flight is untouched.
+        # ... and its commands and FAILSAFE statuses for drone 3 reach the
+        # plant and the supervisor and are rejected there (the writer's
+        # partition says drone 2): the flight is untouched.
+        self.assertGreaterEqual(own["status_writer_matched_readers"], 1)
         s = self.assert_harness_flight(run)
         self.assertGreater(s["rejected_samples"]["plant"], 0)
+        self.assertGreater(s["rejected_samples"]["supervisor"], 0)
+        self.assertIn("status for drone 3 written in drone 2's partition rejected",
+                      (run / "events.log").read_text())
         self.assertIn("command for drone 3 written in drone 2's partition rejected",
                       (run / "logs" / "plant.log").read_text())
 
@@ -120,14 +133,17 @@ class Secure(ShoalTestCase):
         # The control experiment: the same intruder against a plain run.
         run = self.out / "plain"
         p = self.start_run(run, "--clock", "realtime", "--rate", "10")
-        r = self.rogues({"no credentials": []}, seconds=4)["no credentials"]
+        r = self.rogues({"no credentials": []}, seconds=4, run=p)["no credentials"]
         self.finish(p)
         self.assertGreater(r["received"]["measurements"], 100)
         self.assertGreater(r["received"]["commands"], 100)
         self.assertEqual(r["received"]["run_control"], 1)
         self.assertEqual(r["refused"], {})
         self.assertGreaterEqual(r["command_writer_matched_readers"], 1)
-        self.assertGreater(summary(run)["rejected_samples"]["plant"], 0)
+        self.assertGreaterEqual(r["status_writer_matched_readers"], 1)
+        rejected = summary(run)["rejected_samples"]
+        self.assertGreater(rejected["plant"], 0)
+        self.assertGreater(rejected["supervisor"], 0)
 
     def test_the_launcher_makes_a_keystore_for_the_scenario(self) -> None:
         run = self.out / "run"
@@ -137,7 +153,14 @@ class Secure(ShoalTestCase):
         check = subprocess.run([sys.executable, str(KEYSTORE), "check", str(run / "keystore")],
                                capture_output=True, text=True, timeout=60, check=False)
         self.assertEqual(check.returncode, 0, check.stderr)
+        self.assertFalse((run / "keystore" / "ca").exists(), "CA keys left in the run folder")
         self.assertEqual(summary(run)["result"], "ok")
+        high = subprocess.run(
+            [sys.executable, str(LAUNCHER), str(MISSION), "--out", str(self.out / "high"),
+             "--domain", "231", "--bin-dir", str(self.bin), "--secure", "--no-plot"],
+            env=self.env, capture_output=True, text=True, timeout=60, check=False)
+        self.assertNotEqual(high.returncode, 0)
+        self.assertIn("domain 231 is above 230", high.stderr)
         # A keystore without this scenario's drones is refused before anything starts.
         small = self.out / "small"
         m = subprocess.run([sys.executable, str(KEYSTORE), "make", str(small), "--drones", "1"],
@@ -216,6 +239,18 @@ class BadCredentials(ShoalTestCase):
         other = self.make("other")
         (foreign / "drone-2" / "cert.pem").write_bytes((other / "drone-2" / "cert.pem").read_bytes())
         self.refused(foreign, "drone-2/cert.pem", "does not verify against")
+
+        swapped = self.make("swapped-key")
+        (swapped / "drone-2" / "key.pem").write_bytes((swapped / "plant" / "key.pem").read_bytes())
+        self.refused(swapped, "drone-2/key.pem", "is not the key of")
+
+        # An encrypted key is refused at once: no pass-phrase prompt to hang on.
+        locked = self.make("encrypted-key")
+        key = locked / "drone-2" / "key.pem"
+        enc = subprocess.run(["openssl", "pkey", "-in", str(key), "-aes256", "-passout",
+                              "pass:secret"], capture_output=True, check=True).stdout
+        key.write_bytes(enc)
+        self.refused(locked, "drone-2/key.pem", "not an unencrypted PEM private key")
 
         r = self.start_drone(self.out / "nowhere")
         self.assertEqual(r.returncode, 2)

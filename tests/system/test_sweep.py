@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 import math
 import os
 import signal
@@ -92,26 +93,32 @@ class Sweep(ShoalTestCase):
         self.assertEqual(final[: len(first)], first, "a finished point was lost or changed")
 
     def test_a_point_the_machine_fails_is_run_again_then_left_unrecorded(self) -> None:
-        # A run time-out far below what a run takes makes every attempt fail
-        # for a reason of the machine, never of the flight.
+        # A run time-out far below what the run takes (an hour of flight)
+        # makes every attempt fail for a reason of the machine, never of the
+        # flight.
         out = self.out / "sweep"
         r = subprocess.run(
             [sys.executable, str(SWEEP), "--out", str(out), "--bin-dir", str(self.bin),
              "--domain-base", str(self.domain), "--delays", "0", "--losses", "0",
              "--predictions", "hold", "--seeds", "1", "--jobs", "1", "--retries", "1",
-             "--run-timeout-s", "1", "--no-plot"],
-            env=self.env, capture_output=True, text=True, timeout=120, check=False)
+             "--duration-s", "3600", "--run-timeout-s", "6", "--no-plot"],
+            env=self.env, capture_output=True, text=True, timeout=240, check=False)
         self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
         point = "d0ms-l0-b0-hold-s1"
-        self.assertIn(f"{point}: still running after 1.0 s, given up; running it again "
+        self.assertIn(f"{point}: still running after 6.0 s, given up; running it again "
                       f"(attempt 1 of 2", r.stderr)
         self.assertIn("not a result, not recorded (attempt 2 of 2", r.stderr)
         self.assertIn("1 attempt(s) run again, 1 point(s) without a result", r.stderr)
         self.assertFalse((out / "results.csv").exists() and rows_of(out / "results.csv"))
-        # Both attempts' folders are kept for the post-mortem, with their logs.
+        # Both attempts' folders are kept for the post-mortem, with their logs
+        # (the launcher was stopped its own way: what it wrote says so).
         for n in (1, 2):
             kept = out / "runs" / f"{point}.failed-{n}"
             self.assertTrue((kept / "logs" / "plant.log").is_file(), kept)
+            if (kept / "summary.json").is_file():
+                self.assertEqual(json.loads((kept / "summary.json").read_text())["result"],
+                                 "interrupted", kept)
+        self.assertFalse((out / "runs" / point).exists())
         bad = subprocess.run([sys.executable, str(SWEEP), "--retries", "11", "--out", str(out)],
                              env=self.env, capture_output=True, text=True, timeout=60)
         self.assertEqual(bad.returncode, 2)
