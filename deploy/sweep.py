@@ -265,26 +265,26 @@ class Sweep:
         scen.write_text(variant(base_text, p, self.a.duration_s))
         run = self.out / "runs" / p["point"]
         shutil.rmtree(run, ignore_errors=True)  # never read an earlier attempt's summary
-        p = subprocess.Popen(
+        proc = subprocess.Popen(
             [sys.executable, str(LAUNCHER), str(scen), "--out", str(run), "--domain",
              str(domain), "--bin-dir", str(self.a.bin_dir), "--no-plot", "--quiet",
              "--clock", "lockstep"],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
             preexec_fn=_stop_with_parent)
         try:
-            out, err = p.communicate(timeout=self.a.run_timeout_s)
+            out, err = proc.communicate(timeout=self.a.run_timeout_s)
         except subprocess.TimeoutExpired:
             # Stopped the launcher's way (SIGTERM: it stops its processes and
             # waits for them), so nothing of this attempt is left on the
             # domain or writing into the run folder when the next one starts.
-            p.terminate()
+            proc.terminate()
             try:
-                p.communicate(timeout=60)
+                proc.communicate(timeout=60)
             except subprocess.TimeoutExpired:
-                p.kill()
-                p.communicate()
+                proc.kill()
+                proc.communicate()
             return f"still running after {self.a.run_timeout_s} s, given up"
-        r = subprocess.CompletedProcess(p.args, p.returncode, out, err)
+        r = subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
         row = dict(p)
         try:
             s = json.loads((run / "summary.json").read_text())

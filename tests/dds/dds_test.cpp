@@ -618,14 +618,29 @@ TEST_CASE("DroneSenders names the drone partition a sample's writer publishes in
   }
   REQUIRE(sender_of.size() == 4);
   CHECK(sender_of[1] == 2);   // drone/2
-  CHECK(sender_of[2] == -1);  // the default partition
-  CHECK(sender_of[3] == -1);  // two drone partitions: no single sender
-  CHECK(sender_of[4] == -1);  // not a drone partition
+  CHECK(sender_of[2] == dds::DroneSenders::kNoDronePartition);  // the default partition
+  CHECK(sender_of[3] == dds::DroneSenders::kNoDronePartition);  // two: no single sender
+  CHECK(sender_of[4] == dds::DroneSenders::kNoDronePartition);  // not a drone partition
   // Cached: the same answer for the same writer, and unknown handles are nobody.
   dds_instance_handle_t w2_handle = 0;
   REQUIRE(dds_get_instance_handle(w2.handle(), &w2_handle) == DDS_RETCODE_OK);
   CHECK(senders.DroneOf(w2_handle) == 2);
-  CHECK(senders.DroneOf(0) == -1);
+  CHECK(senders.DroneOf(0) == dds::DroneSenders::kUnknownWriter);
+  // Poll learns writers as they match: a writer that leaves after its first
+  // sample is taken still has a known sender.
+  dds::Publisher pub5(drones, {dds::DronePartition(5)});
+  auto w5 = std::make_unique<dds::Writer<shoal_ThrustCommand>>(pub5, drone_topic);
+  REQUIRE(reader.WaitForWriters(5, kMatchTimeout));
+  senders.Poll();
+  dds_instance_handle_t w5_handle = 0;
+  REQUIRE(dds_get_instance_handle(w5->handle(), &w5_handle) == DDS_RETCODE_OK);
+  w5.reset();
+  const auto gone = std::chrono::steady_clock::now() + 5s;
+  while (reader.MatchedWriters() > 4 && std::chrono::steady_clock::now() < gone) {
+    std::this_thread::sleep_for(5ms);
+  }
+  REQUIRE(reader.MatchedWriters() == 4);
+  CHECK(senders.DroneOf(w5_handle) == 5);
 }
 
 TEST_CASE("Transient-local RunControl reaches a late-joining reader", "[durability]") {

@@ -254,7 +254,7 @@ class BadCredentials(ShoalTestCase):
 
         r = self.start_drone(self.out / "nowhere")
         self.assertEqual(r.returncode, 2)
-        self.assertIn("no such folder", r.stderr + r.stdout)
+        self.assertIn("nowhere: No such file or directory", r.stderr + r.stdout)
         r = subprocess.run([str(self.bin / "shoal-drone"), "--id", "5", "--domain",
                             str(self.domain), "--keystore", str(good)], env=self.env,
                            capture_output=True, text=True, timeout=30, check=False)
