@@ -20,8 +20,9 @@ participant, discovery and liveliness encrypted, every topic's data
 encrypted and its submessages signed, read and write access control on.
 Permissions (default deny): drone N publishes ThrustCommand, AcousticOut,
 DroneTelemetry and DroneStatus only in its partition drone/N and reads only
-Measurement in drone/N and RunControl; only the plant publishes Measurement
-and GroundTruth; only the supervisor publishes RunControl.
+Measurement and ArmCommand in drone/N and RunControl; only the plant
+publishes Measurement and GroundTruth; only the supervisor publishes
+RunControl and ArmCommand.
 
 `check` verifies every signature and certificate against its CA, that no
 certificate or permissions grant ends within the margin, and that no private
@@ -48,10 +49,10 @@ CURVE = "prime256v1"
 # Who may do what (topic names without the "shoal/" prefix). "drone/{id}" is
 # the process's own partition; None is the default partition.
 DRONE_PUBLISH = [(["ThrustCommand", "AcousticOut", "DroneTelemetry", "DroneStatus"], "drone/{id}")]
-DRONE_SUBSCRIBE = [(["Measurement"], "drone/{id}"), (["RunControl"], None)]
+DRONE_SUBSCRIBE = [(["Measurement", "ArmCommand"], "drone/{id}"), (["RunControl"], None)]
 PLANT_PUBLISH = [(["Measurement"], "drone/*"), (["GroundTruth", "PlantStatus"], None)]
 PLANT_SUBSCRIBE = [(["ThrustCommand", "AcousticOut"], "drone/*"), (["RunControl"], None)]
-SUPERVISOR_PUBLISH = [(["RunControl"], None)]
+SUPERVISOR_PUBLISH = [(["ArmCommand"], "drone/*"), (["RunControl"], None)]
 SUPERVISOR_SUBSCRIBE = [(["DroneTelemetry", "DroneStatus"], "drone/*"),
                         (["GroundTruth", "PlantStatus"], None)]
 

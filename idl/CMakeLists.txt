@@ -11,6 +11,7 @@ set(SHOAL_IDL_FILES
   drone_status.idl
   plant_status.idl
   run_control.idl
+  arm_command.idl
 )
 
 # Every type states @final or @appendable; the warning catches one that does not.

@@ -5,6 +5,7 @@
 #include <stddef.h>
 
 #include "acoustic_out.h"
+#include "arm_command.h"
 #include "drone_status.h"
 #include "drone_telemetry.h"
 #include "ground_truth.h"

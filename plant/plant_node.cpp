@@ -51,12 +51,12 @@ PlantNode::PlantNode(const PlantOptions& o)
     : opt_(o),
       participant_(o.domain, nullptr, "shoal-plant",
                    o.security ? &*o.security : nullptr),
-      t_meas_(participant_),
-      t_cmd_(participant_),
+      t_meas_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
+      t_cmd_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
       t_acoustic_(participant_),
       t_truth_(participant_),
       t_status_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
-      t_rc_(participant_),
+      t_rc_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
       drones_sub_(participant_, {dds::kAllDronesPartition}),
       cmd_(drones_sub_, t_cmd_),
       acoustic_(drones_sub_, t_acoustic_),
@@ -84,7 +84,7 @@ void PlantNode::PublishStatus(shoal_PlantState state, const std::string& detail)
   s.stamp_ns = world_ ? std::llround(world_->time() * 1e9) : 0;
   s.state = state;
   s.misses = static_cast<std::int32_t>(misses_);
-  s.rejected_samples = static_cast<std::int32_t>(rejected_);
+  s.rejected_samples = static_cast<std::int32_t>(rejects_.total());
   std::strncpy(s.detail, detail.c_str(), sizeof(s.detail) - 1);
   s.lost_drones = static_cast<std::int32_t>(
       std::count_if(drones_.begin(), drones_.end(), [](const Drone& d) { return d.lost; }));
@@ -127,6 +127,7 @@ bool PlantNode::Configure(const shoal_RunControl& rc) {
   for (const VehicleSpec& v : scenario_->vehicles) {
     Drone d;
     d.id = v.id;
+    d.index = static_cast<int>(drones_.size());
     d.pub = std::make_unique<dds::Publisher>(participant_,
                                              std::vector<std::string>{dds::DronePartition(v.id)});
     d.writer = std::make_unique<dds::Writer<shoal_Measurement>>(*d.pub, t_meas_);
@@ -175,7 +176,10 @@ bool PlantNode::Configure(const shoal_RunControl& rc) {
       scenario_->Steps() * drones_.size(),
       static_cast<std::size_t>(2.0 * steps_per_wall_s + 16.0) * drones_.size()));
   status_latency_from_ = status_lateness_from_ = 0;
-  misses_ = late_ = rejected_ = 0;
+  misses_ = late_ = 0;
+  rejects_.Clear();
+  active_leader_ = world_->active_leader();
+  supervisor_gone_ = false;
   spdlog::info("run {:#x}: configured {} ({} vehicles, {} steps, {} clock), ready", run_id_,
                scenario_->name, drones_.size(), scenario_->Steps(),
                clock_ == ClockMode::kLockstep ? "lockstep" : "realtime");
@@ -184,7 +188,7 @@ bool PlantNode::Configure(const shoal_RunControl& rc) {
 }
 
 void PlantNode::NoteAnswer(Drone& d) {
-  if (d.lost) return;  // not awaited: its answers must not end the wait
+  if (!d.awaited) return;  // not awaited: its answers must not end the wait
   const bool now = d.got && d.acoustic_received >= d.acoustic_sent;
   if (now == d.answered) return;
   d.answered = now;  // a second command may say more acoustic messages are coming
@@ -195,58 +199,139 @@ void PlantNode::NoteAnswer(Drone& d) {
   }
 }
 
+void PlantNode::NoteReject(dds::Reject reason, const char* what, std::int32_t drone_id) {
+  if (rejects_.Note(reason)) {
+    spdlog::warn("{} for drone {} rejected: {} ({} so far: {})", what, drone_id,
+                 dds::RejectName(reason), rejects_.total(), rejects_.Text());
+  }
+}
+
 bool PlantNode::FromItsDrone(dds::DroneSenders& senders, const dds_sample_info_t& info,
                              std::int32_t drone_id, const char* what) {
   const int sender = senders.DroneOf(info.publication_handle);
   if (sender == drone_id) return true;
-  // Logged the first few times, then every 1000th.
-  if (++rejected_ <= 3 || rejected_ % 1000 == 0) {
+  if (rejects_.Note(dds::Reject::kSender)) {
     spdlog::warn("{} for drone {} written in {} rejected ({} so far)", what, drone_id,
-                 dds::SenderText(sender), rejected_);
+                 dds::SenderText(sender), rejects_.count(dds::Reject::kSender));
   }
   return false;
 }
 
+void PlantNode::MarkLost(Drone& d, const std::string& why) {
+  if (d.lost) return;
+  d.lost = true;
+  d.tau.setZero();  // a silent drone's thrusters time out
+  if (d.awaited) {
+    --awaited_;
+    if (d.answered) --answered_;
+  }
+  d.awaited = d.answered = false;
+  world_->SetLost(d.index, true);
+  std::string detail = "drone " + std::to_string(d.id) + " lost";
+  spdlog::error("step {} (t = {:.2f} s): drone {} lost: {}", world_->step(), world_->time(), d.id,
+                why);
+  if (world_->active_leader() != active_leader_) {
+    active_leader_ = world_->active_leader();
+    if (active_leader_ != 0) {
+      spdlog::warn("drone {} leads now: it receives the fix and the reference", active_leader_);
+      detail += "; drone " + std::to_string(active_leader_) + " leads";
+    } else {
+      spdlog::error("the leader and every successor are lost: nobody has the reference");
+      detail += "; nobody leads";
+    }
+  }
+  PublishStatus(shoal_PLANT_RUNNING, detail);
+}
+
+void PlantNode::MarkBack(Drone& d) {
+  if (!d.lost) return;
+  d.lost = false;
+  d.consecutive_misses = 0;
+  world_->SetLost(d.index, false);
+  std::string detail = "drone " + std::to_string(d.id) + " back";
+  spdlog::warn("step {} (t = {:.2f} s): drone {} answers again: awaited from the next step",
+               world_->step(), world_->time(), d.id);
+  if (world_->active_leader() != active_leader_) {
+    active_leader_ = world_->active_leader();
+    detail += "; drone " + std::to_string(active_leader_) + " leads";
+  }
+  PublishStatus(shoal_PLANT_RUNNING, detail);
+}
+
 void PlantNode::TakeInputs(std::uint64_t step) {
-  dds::Sample<shoal_ThrustCommand> c;
   const std::int64_t now = WallNs();
   cmd_senders_.Poll();
   acoustic_senders_.Poll();
-  // The sender first: a sample from the wrong partition is counted whatever
-  // run it claims to belong to.
-  while (cmd_.TakeOne(c) > 0) {
-    if (!FromItsDrone(cmd_senders_, c.info(), c->drone_id, "command")) continue;
-    if (c->run_id != run_id_) continue;
-    const int idx = world_->IndexOf(c->drone_id);
-    if (idx < 0) {
-      spdlog::warn("command from unknown drone id {} ignored", c->drone_id);
-      continue;
+  dds::SampleBuffer<shoal_ThrustCommand, 16> cmds;
+  for (std::int32_t n; (n = cmd_.TakeInto(cmds)) > 0;) {
+    for (std::int32_t i = 0; i < n; ++i) {
+      const shoal_ThrustCommand& c = cmds[i];
+      const dds_sample_info_t& info = cmds.info(i);
+      if (!info.valid_data) {
+        // The instance of a drone whose every command writer is gone (lost
+        // its liveliness: the process died or stalls; or deleted it).
+        if (info.instance_state != DDS_ALIVE_INSTANCE_STATE) {
+          const int idx = world_->IndexOf(c.drone_id);
+          if (idx >= 0 && !drones_[idx].lost) {
+            MarkLost(drones_[idx], info.instance_state == DDS_NOT_ALIVE_DISPOSED_INSTANCE_STATE
+                                       ? "its command writer disposed its instance"
+                                       : "its command writer lost liveliness (process gone?)");
+          }
+        }
+        continue;
+      }
+      // The sender first: a sample from the wrong partition is counted
+      // whatever run it claims to belong to.
+      if (!FromItsDrone(cmd_senders_, info, c.drone_id, "command")) continue;
+      if (c.run_id != run_id_) {
+        NoteReject(dds::Reject::kRunId, "command", c.drone_id);
+        continue;
+      }
+      const int idx = world_->IndexOf(c.drone_id);
+      if (idx < 0) {
+        NoteReject(dds::Reject::kUnknownId, "command", c.drone_id);
+        continue;
+      }
+      if (const auto why = dds::CheckCommand(c, step)) {
+        NoteReject(*why, "command", c.drone_id);
+        continue;
+      }
+      Drone& d = drones_[idx];
+      if (d.lost) MarkBack(d);  // awaited again from the next step
+      if (clock_ == ClockMode::kRealtime && d.published_wall_ns > 0 && c.step == step) {
+        latencies_us_.push_back(static_cast<double>(now - d.published_wall_ns) * 1e-3);
+      }
+      if (!c.valid) d.tau.setZero();  // a drone's failsafe: zero thrust at once
+      if (c.step != step) {
+        if (c.step < step) ++late_;
+        continue;
+      }
+      if (c.valid) d.tau = Vector3d(c.tau_x, c.tau_y, c.tau_n);  // saturated by the world
+      d.got = true;
+      d.acoustic_sent = c.acoustic_sent;
+      NoteAnswer(d);
     }
-    Drone& d = drones_[idx];
-    if (clock_ == ClockMode::kRealtime && d.published_wall_ns > 0 && c->step == step) {
-      latencies_us_.push_back(static_cast<double>(now - d.published_wall_ns) * 1e-3);
-    }
-    if (c->step != step) {
-      if (c->step < step) ++late_;
-      continue;
-    }
-    const Vector3d tau(c->tau_x, c->tau_y, c->tau_n);
-    d.tau = c->valid && tau.allFinite() ? tau : Vector3d::Zero();
-    d.got = true;
-    d.acoustic_sent = c->acoustic_sent;
-    NoteAnswer(d);
   }
   dds::Sample<shoal_AcousticOut> a;
   while (acoustic_.TakeOne(a) > 0) {
     if (!FromItsDrone(acoustic_senders_, a.info(), a->drone_id, "acoustic message")) continue;
-    if (a->run_id != run_id_) continue;
-    const int idx = world_->IndexOf(a->drone_id);
-    if (idx < 0) {
-      spdlog::warn("acoustic message from unknown drone id {} ignored", a->drone_id);
+    if (a->run_id != run_id_) {
+      NoteReject(dds::Reject::kRunId, "acoustic message", a->drone_id);
       continue;
     }
+    const int idx = world_->IndexOf(a->drone_id);
+    if (idx < 0) {
+      NoteReject(dds::Reject::kUnknownId, "acoustic message", a->drone_id);
+      continue;
+    }
+    // Counted as received (the drone said it sent it) even when refused, so
+    // the lockstep wait does not hang on it.
     ++drones_[idx].acoustic_received;
     NoteAnswer(drones_[idx]);
+    if (const auto why = dds::CheckAcoustic(*a)) {
+      NoteReject(*why, "acoustic message", a->drone_id);
+      continue;
+    }
     acoustic_inbox_.emplace_back(
         idx, AcousticMessage{a->drone_id, dds::SecondsFromNs(a->sent_ns), a->formation_scale});
   }
@@ -279,13 +364,14 @@ void PlantNode::PublishTruth() {
 
 void PlantNode::Step(bool realtime, std::int64_t window_end_ns) {
   const std::uint64_t k = world_->step();
-  answered_ = 0;
-  std::size_t awaited = 0;  // live drones
+  answered_ = awaited_ = 0;
   for (size_t i = 0; i < drones_.size(); ++i) {
     Drone& d = drones_[i];
     d.got = d.answered = false;
-    if (d.lost) continue;
-    ++awaited;
+    // A lost drone still gets its measurements (a restarted process picks
+    // them up and answers), but nobody waits for it in this step.
+    d.awaited = !d.lost;
+    if (d.awaited) ++awaited_;
     world_->Measure(static_cast<int>(i), m_);
     dds::ToIdl(m_, d.id, run_id_, wire_.get());
     d.published_wall_ns = WallNs();
@@ -300,7 +386,7 @@ void PlantNode::Step(bool realtime, std::int64_t window_end_ns) {
   std::array<dds_attach_t, 4> fired{};
   for (;;) {
     TakeInputs(k);
-    if (answered_ >= awaited || stop_) break;
+    if (answered_ >= awaited_ || stop_) break;
     const std::int64_t left = deadline - WallNs();
     if (left <= 0) break;
     waitset_.Wait(static_cast<dds_duration_t>(left), fired);
@@ -308,7 +394,10 @@ void PlantNode::Step(bool realtime, std::int64_t window_end_ns) {
   }
   for (size_t i = 0; i < drones_.size(); ++i) {
     Drone& d = drones_[i];
-    if (d.lost) continue;
+    if (!d.awaited) {  // lost, or back since the step began: no miss counted
+      world_->SetCommand(static_cast<int>(i), d.lost ? Vector3d::Zero() : d.tau);
+      continue;
+    }
     if (d.got) {
       if (realtime && d.thrust_timed_out && d.thrust_timeouts <= kLoggedThrustTimeouts) {
         spdlog::warn("step {}: drone {} answers again after {} missed steps", k, d.id,
@@ -331,11 +420,7 @@ void PlantNode::Step(bool realtime, std::int64_t window_end_ns) {
         }
       }
       if (d.consecutive_misses >= opt_.lost_after_misses && !realtime) {
-        d.lost = true;
-        d.tau.setZero();  // a silent drone's thrusters time out
-        spdlog::error("drone {} lost: no command for {} steps in a row (step {})", d.id,
-                      d.consecutive_misses, k);
-        PublishStatus(shoal_PLANT_RUNNING, "drone " + std::to_string(d.id) + " lost");
+        MarkLost(d, "no command for " + std::to_string(d.consecutive_misses) + " steps in a row");
       } else if (d.consecutive_misses == 1 && !realtime) {
         spdlog::warn("step {}: no command from drone {} within {} s, holding the last one", k,
                      d.id, opt_.step_timeout_s);
@@ -404,15 +489,24 @@ int PlantNode::Run() {
     Step(realtime, window_end);
     if (WallNs() - last_status > 1'000'000'000) {
       last_status = WallNs();
-      if (truth_.MatchedReaders() < 1) {
-        // Nobody records the run any more: stop instead of flying blind.
-        spdlog::error("run {:#x}: the supervisor is gone (no GroundTruth reader), stopping at "
-                      "step {}",
-                      run_id_, world_->step());
-        supervisor_gone_ = true;
-        break;
+      // Without a supervisor the mission goes on (the leader may hold, per
+      // the scenario's policy); a new supervisor can attach and record.
+      const bool gone = truth_.MatchedReaders() < 1;
+      if (gone != supervisor_gone_) {
+        supervisor_gone_ = gone;
+        if (gone) {
+          spdlog::warn("step {} (t = {:.2f} s): the supervisor is gone (no GroundTruth reader): "
+                       "the run goes on",
+                       world_->step(), world_->time());
+        } else {
+          spdlog::info("step {} (t = {:.2f} s): a supervisor is recording again", world_->step(),
+                       world_->time());
+        }
       }
-      PublishStatus(shoal_PLANT_RUNNING, "running");
+      std::string detail = "running";
+      for (const Drone& d : drones_)
+        if (d.lost) detail += (detail == "running" ? ", lost: " : " ") + std::to_string(d.id);
+      PublishStatus(shoal_PLANT_RUNNING, detail);
     }
     while (rc_.TakeOne(rc) > 0) {
       if (rc->run_id == run_id_ && rc->command == shoal_RUN_STOP) stop_requested_ = true;
@@ -429,10 +523,8 @@ int PlantNode::Run() {
   } else if (stop_) {
     PublishStatus(shoal_PLANT_INTERRUPTED, "interrupted");
   } else {
-    PublishStatus(shoal_PLANT_ERROR, supervisor_gone_ ? "the supervisor is gone"
-                                                      : "stopped by the supervisor");
+    PublishStatus(shoal_PLANT_ERROR, "stopped by the supervisor");
   }
-  if (supervisor_gone_) return 1;
   // Stay until the supervisor says STOP, so reliable samples still in flight
   // are delivered before our writers go away.
   const auto deadline = std::chrono::steady_clock::now() + Seconds(opt_.stop_timeout_s);

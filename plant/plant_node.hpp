@@ -9,6 +9,7 @@
 #include <optional>
 #include <vector>
 
+#include "dds/rejects.hpp"
 #include "dds/shoal_dds.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/world.hpp"
@@ -55,6 +56,8 @@ class PlantNode {
     bool thrust_timed_out = false;  // realtime: silent past thrust_timeout_s
     int thrust_timeouts = 0;        // how often in this run
     bool lost = false;
+    bool awaited = false;  // the current step waits for its answer
+    int index = 0;  // in the world
     std::int64_t published_wall_ns = 0;
   };
 
@@ -62,6 +65,13 @@ class PlantNode {
   bool WaitForStart();
   void Step(bool realtime, std::int64_t window_end_wall_ns);
   void TakeInputs(std::uint64_t step);
+  /// A drone's process is gone (its command writer lost liveliness, or it
+  /// missed too many steps): stop waiting for it, zero its thrust, tell the
+  /// others (the lost roster in every measurement; a successor may lead).
+  void MarkLost(Drone& d, const std::string& why);
+  /// A lost drone answers again (restarted, or resumed): wait for it again.
+  void MarkBack(Drone& d);
+  void NoteReject(dds::Reject reason, const char* what, std::int32_t drone_id);
   /// Whether a sample carrying `drone_id` was written in that drone's
   /// partition; counts and logs (rate-limited) the ones that were not.
   bool FromItsDrone(dds::DroneSenders& senders, const dds_sample_info_t& info,
@@ -95,7 +105,7 @@ class PlantNode {
 
   std::atomic<bool> stop_{false};
   bool stop_requested_ = false;  // RunControl STOP for this run
-  bool supervisor_gone_ = false; // its GroundTruth reader went away mid-run
+  bool supervisor_gone_ = false; // no GroundTruth reader matched (the supervisor is gone)
   std::uint64_t run_id_ = 0;
   ClockMode clock_ = ClockMode::kLockstep;
   double rate_factor_ = 1.0;
@@ -103,8 +113,11 @@ class PlantNode {
   std::optional<World> world_;
   std::vector<Drone> drones_;
   std::vector<std::pair<int, AcousticMessage>> acoustic_inbox_;
-  long misses_ = 0, late_ = 0, rejected_ = 0;
+  long misses_ = 0, late_ = 0;
+  dds::RejectCounts rejects_;
+  int active_leader_ = 0;  // the world's, as last reported
   std::size_t answered_ = 0;  ///< drones answered in the current step (NoteAnswer)
+  std::size_t awaited_ = 0;   ///< drones the current step waits for
   std::vector<double> latencies_us_;
   std::vector<double> start_lateness_us_;  // realtime: step start - its schedule (us)
   std::vector<double> scratch_;            // for quantiles, reserved at configuration

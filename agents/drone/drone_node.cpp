@@ -3,21 +3,36 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
+#include <random>
 
 #include "app/process.hpp"
 #include "dds/adapters.hpp"
 #include "scenario/onboard_config.hpp"
-#include "scenario/scenario.hpp"
 
 namespace shoal::app {
 namespace {
 
 constexpr dds_attach_t kMeasToken = 1;
 constexpr dds_attach_t kRunControlToken = 2;
+constexpr dds_attach_t kArmToken = 3;
 
 void Copy3(double dst[3], const Vector3d& v) {
   for (int k = 0; k < 3; ++k) dst[k] = v[k];
+}
+
+std::int64_t Ns(double seconds) { return std::llround(seconds * 1e9); }
+
+std::uint64_t NewIncarnation() {
+  std::random_device rd;
+  const std::uint64_t r = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^
+                          static_cast<std::uint64_t>(WallNs());
+  return r == 0 ? 1 : r;
+}
+
+dds::QosOptions Lease(const DroneOptions& o) {
+  return dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth};
 }
 
 }  // namespace
@@ -26,12 +41,13 @@ DroneNode::DroneNode(const DroneOptions& o)
     : opt_(o),
       participant_(o.domain, nullptr, "shoal-drone/" + std::to_string(o.id),
                    o.security ? &*o.security : nullptr),
-      t_meas_(participant_),
-      t_cmd_(participant_),
+      t_meas_(participant_, Lease(o)),
+      t_cmd_(participant_, Lease(o)),
       t_acoustic_(participant_),
       t_tel_(participant_),
-      t_status_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
-      t_rc_(participant_),
+      t_status_(participant_, Lease(o)),
+      t_rc_(participant_, Lease(o)),
+      t_arm_(participant_, Lease(o)),
       own_pub_(participant_, {dds::DronePartition(o.id)}),
       own_sub_(participant_, {dds::DronePartition(o.id)}),
       meas_(own_sub_, t_meas_),
@@ -40,11 +56,15 @@ DroneNode::DroneNode(const DroneOptions& o)
       tel_(own_pub_, t_tel_),
       status_(own_pub_, t_status_),
       rc_(participant_, t_rc_),
+      arm_(own_sub_, t_arm_),
       waitset_(participant_),
       meas_cond_(meas_),
-      rc_cond_(rc_) {
+      rc_cond_(rc_),
+      arm_cond_(arm_),
+      incarnation_(NewIncarnation()) {
   waitset_.Attach(meas_cond_, kMeasToken);
   waitset_.Attach(rc_cond_, kRunControlToken);
+  waitset_.Attach(arm_cond_, kArmToken);
 }
 
 void DroneNode::Wake() {
@@ -58,10 +78,30 @@ void DroneNode::PublishStatus(shoal_DroneState state, const std::string& detail)
   s.drone_id = opt_.id;
   s.run_id = run_id_;
   s.step = last_step_;
+  s.stamp_ns = Ns(static_cast<double>(last_step_) * control_period_s_);
   s.state = state;
+  s.incarnation = incarnation_;
+  s.ready_to_arm = state == shoal_DRONE_DISARMED && ready_to_arm_;
   std::strncpy(s.detail, detail.c_str(), sizeof(s.detail) - 1);
   const dds_return_t rc = status_.Write(s);
   if (rc < 0) spdlog::warn("DroneStatus write failed: {}", dds::RetcodeText(rc));
+}
+
+void DroneNode::SetFlightState(shoal_DroneState state, const std::string& detail) {
+  if (state == state_) return;
+  if (state == shoal_DRONE_RUNNING) {
+    spdlog::info("step {}: {}", last_step_, detail);
+  } else {
+    spdlog::warn("step {}: {}", last_step_, detail);
+  }
+  PublishStatus(state, detail);
+}
+
+void DroneNode::NoteReject(dds::Reject reason, std::uint64_t step) {
+  if (rejects_.Note(reason)) {
+    spdlog::warn("step {}: measurement rejected: {} ({} so far: {})", step, dds::RejectName(reason),
+                 rejects_.total(), rejects_.Text());
+  }
 }
 
 bool DroneNode::Configure(const shoal_RunControl& rc) {
@@ -69,10 +109,18 @@ bool DroneNode::Configure(const shoal_RunControl& rc) {
   ctrl_.reset();
   acoustic_sent_ = 0;
   measurements_ = foreign_measurements_ = 0;
+  rejects_.Clear();
+  started_ = armed_ = arm_requested_ = ready_to_arm_ = false;
+  fresh_since_s_ = -1.0;
+  plant_lost_ = supervisor_lost_ = false;
+  last_measurement_ns_ = 0;
+  realtime_ = rc.clock == shoal_CLOCK_REALTIME;
+  rate_factor_ = rc.rate_factor > 0.0 && std::isfinite(rc.rate_factor) ? rc.rate_factor : 1.0;
   try {
     const Scenario s = LoadScenario(rc.scenario_path);
     ctrl_.emplace(MakeOnboardConfig(s, opt_.id));
     control_period_s_ = s.ControlPeriod();
+    faults_ = s.faults;
   } catch (const std::exception& e) {
     spdlog::error("run {:#x}: cannot configure: {}", run_id_, e.what());
     PublishStatus(shoal_DRONE_FAILSAFE, std::string("configure failed: ") + e.what());
@@ -101,7 +149,7 @@ void DroneNode::OnRunControl(const shoal_RunControl& rc) {
   switch (rc.command) {
     case shoal_RUN_CONFIGURE: {
       if (rc.run_id == run_id_ && ctrl_) return;  // transient-local repeat
-      if (state_ == shoal_DRONE_RUNNING) {
+      if (InRun()) {
         if (rc.run_id != ignored_run_id_) {
           ignored_run_id_ = rc.run_id;
           spdlog::warn("run {:#x}: CONFIGURE ignored, still running run {:#x}", rc.run_id, run_id_);
@@ -114,21 +162,24 @@ void DroneNode::OnRunControl(const shoal_RunControl& rc) {
     case shoal_RUN_START:
       if (rc.run_id == run_id_ && ctrl_ && state_ == shoal_DRONE_READY) {
         spdlog::info("run {:#x}: start", run_id_);
+        started_ = armed_ = true;
         PublishStatus(shoal_DRONE_RUNNING, "running");
-      } else if (rc.run_id != run_id_ && state_ != shoal_DRONE_RUNNING) {
+      } else if (rc.run_id != run_id_ && !InRun()) {
         // A run in progress (this process was restarted, or started late):
-        // join it with the controller's initial adaptive state, from the
-        // next measurement on.
-        spdlog::info("run {:#x}: in progress, joining", rc.run_id);
-        if (Configure(rc)) PublishStatus(shoal_DRONE_RUNNING, "joined the run in progress");
+        // join it disarmed, with the controller's initial adaptive state.
+        spdlog::info("run {:#x}: in progress, joining disarmed", rc.run_id);
+        if (Configure(rc)) {
+          started_ = true;
+          PublishStatus(shoal_DRONE_DISARMED, "joined the run in progress, disarmed");
+        }
       }
       break;
     case shoal_RUN_STOP:
       if (rc.run_id == run_id_) {
         spdlog::info(
             "run {:#x}: stop after step {}: {} measurements used, {} for other drones "
-            "ignored",
-            run_id_, last_step_, measurements_, foreign_measurements_);
+            "ignored, rejected: {}",
+            run_id_, last_step_, measurements_, foreign_measurements_, rejects_.Text());
         PublishStatus(shoal_DRONE_DONE, "stopped by the supervisor");
         done_ = true;
       }
@@ -136,8 +187,43 @@ void DroneNode::OnRunControl(const shoal_RunControl& rc) {
   }
 }
 
+void DroneNode::OnArm(const shoal_ArmCommand& a) {
+  if (a.drone_id != opt_.id || a.run_id != run_id_ || a.incarnation != incarnation_ || !ctrl_) {
+    return;  // another drone, run or process (an earlier incarnation's decision)
+  }
+  if (a.armed) {
+    if (armed_) return;
+    arm_requested_ = true;
+    spdlog::info("run {:#x}: arm requested by the supervisor ({})", run_id_, a.reason);
+  } else {
+    arm_requested_ = false;
+    if (!armed_) return;
+    armed_ = false;
+    ready_to_arm_ = false;
+    fresh_since_s_ = -1.0;
+    CommandZero();
+    SetFlightState(shoal_DRONE_DISARMED, std::string("disarmed by the supervisor: ") + a.reason);
+  }
+}
+
+void DroneNode::CommandZero() {
+  shoal_ThrustCommand c{};
+  c.drone_id = opt_.id;
+  c.run_id = run_id_;
+  c.step = last_step_;
+  c.stamp_ns = Ns(static_cast<double>(last_step_) * control_period_s_);
+  c.valid = false;
+  c.acoustic_sent = acoustic_sent_;
+  const dds_return_t rc = cmd_.Write(c);
+  if (rc < 0) spdlog::warn("zero-thrust command write failed: {}", dds::RetcodeText(rc));
+}
+
 bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
-  if (wire.run_id != run_id_ || !ctrl_) return false;  // another run, or not configured
+  if (!ctrl_) return false;  // not configured
+  if (wire.run_id != run_id_) {
+    NoteReject(dds::Reject::kRunId, wire.step);
+    return false;
+  }
   if (wire.drone_id != opt_.id) {
     // The partition should make this impossible; never act on it.
     if (foreign_measurements_++ == 0) {
@@ -147,25 +233,71 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
     return false;
   }
   ++measurements_;
-  const dds::ConvertStatus cs = dds::FromIdl(wire, control_period_s_, m_);
-  if (cs != dds::ConvertStatus::kOk && invalid_inputs_++ % 1000 == 0) {
-    spdlog::warn("measurement of step {} not fully converted (code {})", wire.step,
-                 static_cast<int>(cs));
-  }
-  ctrl_->Step(m_, out_);
   last_step_ = wire.step;
-  if ((out_.mode & kModeInvalidInput) && invalid_inputs_++ % 1000 == 0) {
-    spdlog::warn("step {}: non-finite measurement, zero thrust", wire.step);
+  const dds::ConvertStatus cs = dds::FromIdl(wire, control_period_s_, m_);
+  std::optional<dds::Reject> why;
+  if (cs == dds::ConvertStatus::kTooManyElements) why = dds::Reject::kOversized;
+  if (cs == dds::ConvertStatus::kBadTime) why = dds::Reject::kNonFinite;
+  if (!why) why = dds::CheckMeasurement(m_);
+  const bool usable = !why.has_value();
+  if (!usable) NoteReject(*why, wire.step);
+
+  if (usable) {
+    ctrl_->Step(m_, out_);
+  } else {
+    out_ = OnboardOutput{};  // never reaches the controller: zero thrust
+    out_.mode = kModeInvalidInput;
+    out_.formation_scale = 1.0;
+  }
+  const bool stale = (out_.mode & kModeStale) != 0;
+  const bool fresh = usable && !stale;
+
+  // Flight state: a fresh sample ends STALE and a plant stall's FAILSAFE; a
+  // disarmed drone counts how long its data has been fresh.
+  if (!armed_) {
+    const bool sees = out_.neighbours_used > 0 || out_.active_leader == opt_.id;
+    if (fresh && sees) {
+      if (fresh_since_s_ < 0.0) fresh_since_s_ = m_.t_s;
+    } else {
+      fresh_since_s_ = -1.0;
+    }
+    const bool ready = fresh_since_s_ >= 0.0 && m_.t_s - fresh_since_s_ >= faults_.rearm_fresh_s;
+    if (ready && arm_requested_) {
+      armed_ = true;
+      ctrl_->ResetAdaptation();
+      SetFlightState(shoal_DRONE_RUNNING, "armed by the supervisor");
+    } else if (ready != ready_to_arm_ || state_ != shoal_DRONE_DISARMED) {
+      ready_to_arm_ = ready;
+      PublishStatus(shoal_DRONE_DISARMED, ready ? "fresh data, ready to arm" : "disarmed");
+      spdlog::info("step {}: disarmed, {}", wire.step, ready ? "ready to arm" : "waiting for data");
+    }
+  } else if (stale) {
+    SetFlightState(shoal_DRONE_STALE,
+                   fmt::format("own-state data {:.3f} s old: zero thrust", out_.own_age_s));
+  } else if (fresh) {
+    std::string what = "fresh data again";
+    if (state_ == shoal_DRONE_FAILSAFE) what = "the plant is back";
+    if ((out_.mode & kModeSuccessor) && !(state_ == shoal_DRONE_RUNNING)) what += ", leading";
+    SetFlightState(shoal_DRONE_RUNNING, what);
+  }
+  // Took over the lead (the leader was lost): said once, in the status.
+  if ((out_.mode & kModeSuccessor) && armed_ && state_ == shoal_DRONE_RUNNING &&
+      drone_detail_leading_ != out_.active_leader) {
+    drone_detail_leading_ = out_.active_leader;
+    spdlog::warn("step {}: the leader is lost: drone {} takes over the reference", wire.step,
+                 opt_.id);
+    PublishStatus(shoal_DRONE_RUNNING, "leading: took over the reference");
   }
 
-  if (out_.send_acoustic) {
+  const bool thrust = armed_ && fresh && state_ == shoal_DRONE_RUNNING;
+  if (out_.send_acoustic && thrust) {
     shoal_AcousticOut a{};
     a.drone_id = opt_.id;
     a.run_id = run_id_;
     a.step = wire.step;
-    a.stamp_ns = wire.stamp_ns;
+    a.stamp_ns = Ns(m_.t_s);
     a.formation_scale = out_.acoustic.formation_scale;
-    a.sent_ns = wire.stamp_ns;
+    a.sent_ns = Ns(m_.t_s);
     if (acoustic_.Write(a) >= 0) ++acoustic_sent_;
   }
 
@@ -173,11 +305,14 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
   c.drone_id = opt_.id;
   c.run_id = run_id_;
   c.step = wire.step;
-  c.stamp_ns = wire.stamp_ns;
-  c.tau_x = out_.tau[0];
-  c.tau_y = out_.tau[1];
-  c.tau_n = out_.tau[2];
-  c.valid = (out_.mode & kModeInvalidInput) == 0;
+  c.stamp_ns = Ns(m_.t_s);
+  if (thrust) {
+    c.tau_x = out_.tau[0];
+    c.tau_y = out_.tau[1];
+    c.tau_n = out_.tau[2];
+  }
+  // Not valid: zero thrust at once (stale, rejected, disarmed).
+  c.valid = thrust && (out_.mode & kModeInvalidInput) == 0;
   c.measurement_stamp_ns = wire.stamp_ns;
   c.acoustic_sent = acoustic_sent_;
   const dds_return_t rc = cmd_.Write(c);
@@ -187,8 +322,8 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
   t.drone_id = opt_.id;
   t.run_id = run_id_;
   t.step = wire.step;
-  t.stamp_ns = wire.stamp_ns;
-  Copy3(t.tau, out_.tau);
+  t.stamp_ns = Ns(m_.t_s);
+  Copy3(t.tau, thrust ? out_.tau : Vector3d::Zero());
   Copy3(t.u_c, out_.terms.u_c);
   Copy3(t.u_nn, out_.terms.u_nn);
   Copy3(t.u_r, out_.terms.u_r);
@@ -199,12 +334,65 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
   t.s_robust = out_.terms.s;
   t.formation_scale = out_.formation_scale;
   t.detour_active = out_.detour_active;
-  t.mode = out_.mode;
+  t.mode = out_.mode | (armed_ ? 0 : kModeDisarmed);
   t.oldest_observation_age_s = out_.oldest_observation_age_s;
   t.measurements = measurements_;
   t.foreign_measurements = foreign_measurements_;
+  t.rejected_samples = rejects_.total();
+  t.neighbours_used = out_.neighbours_used;
   tel_.Write(t);
   return true;
+}
+
+void DroneNode::Watch() {
+  // The plant: its Measurement writer for this drone.
+  dds_liveliness_changed_status_t live{};
+  if (meas_.LivelinessChanged(live) == DDS_RETCODE_OK) {
+    const bool alive = live.alive_count > 0;
+    if (alive != plant_alive_) {
+      plant_alive_ = alive;
+      if (!alive && InRun() && !plant_lost_) {
+        plant_lost_ = true;
+        CommandZero();
+        SetFlightState(shoal_DRONE_FAILSAFE, "the plant lost liveliness: zero thrust");
+      } else if (alive && plant_lost_) {
+        plant_lost_ = false;
+        spdlog::info("the plant's writer is alive again");
+      }
+    }
+  }
+  // The supervisor: its RunControl writer.
+  if (rc_.LivelinessChanged(live) == DDS_RETCODE_OK) {
+    const bool alive = live.alive_count > 0;
+    if (alive != supervisor_alive_) {
+      supervisor_alive_ = alive;
+      const bool hold = faults_.on_supervisor_loss == FaultSpec::SupervisorLoss::kHold;
+      if (!alive && InRun()) {
+        supervisor_lost_ = true;
+        spdlog::warn("step {}: the supervisor lost liveliness: {}", last_step_,
+                     hold ? "holding the reference (policy hold)" : "the mission goes on");
+        if (hold && ctrl_) ctrl_->HoldReference(true);
+        PublishStatus(state_, hold ? "supervisor lost: holding" : "supervisor lost: going on");
+      } else if (alive && supervisor_lost_) {
+        supervisor_lost_ = false;
+        spdlog::info("step {}: a supervisor is back", last_step_);
+        if (ctrl_) ctrl_->HoldReference(false);
+        PublishStatus(state_, "supervisor back");
+      }
+    }
+  }
+  // Realtime: no measurement for the stale limit (its wall-clock length) is
+  // stale data too. In lockstep the run clock stops while the plant waits,
+  // so data cannot age in run time; the plant's loss detection covers it.
+  if (realtime_ && armed_ && state_ == shoal_DRONE_RUNNING && last_measurement_ns_ > 0) {
+    const double limit_s = faults_.stale_after_periods * control_period_s_ / rate_factor_;
+    const double age_s = static_cast<double>(WallNs() - last_measurement_ns_) * 1e-9;
+    if (age_s > limit_s) {
+      CommandZero();
+      SetFlightState(shoal_DRONE_STALE,
+                     fmt::format("no measurement for {:.3f} s: zero thrust", age_s));
+    }
+  }
 }
 
 int DroneNode::Run() {
@@ -212,18 +400,28 @@ int DroneNode::Run() {
   spdlog::info("drone {} up on domain {}, waiting for run control", opt_.id, opt_.domain);
   dds::Sample<shoal_RunControl> rc;
   dds::Sample<shoal_Measurement> m;
+  dds::Sample<shoal_ArmCommand> arm;
   std::array<dds_attach_t, 4> fired{};
   while (!done_ && !stop_) {
-    const std::int32_t n = waitset_.Wait(std::chrono::milliseconds(500), fired);
+    // While flying, wake at least once per control period (wall clock in
+    // realtime) to notice stale data and dead peers in time.
+    const double period_wall_s = realtime_ ? control_period_s_ / rate_factor_ : 0.05;
+    const auto wait = InRun() ? std::chrono::duration<double>(std::min(period_wall_s, 0.05))
+                              : std::chrono::duration<double>(0.5);
+    const std::int32_t n =
+        waitset_.Wait(std::chrono::duration_cast<std::chrono::nanoseconds>(wait), fired);
     if (n < 0) {
       spdlog::error("waitset: {}", dds::RetcodeText(n));
       return 1;
     }
     while (rc_.TakeOne(rc) > 0) OnRunControl(*rc);
+    while (arm_.TakeOne(arm) > 0) OnArm(*arm);
     while (!done_ && meas_.TakeOne(m) > 0) {
       if (OnMeasurement(*m)) last_measurement_ns_ = WallNs();
     }
-    if (state_ == shoal_DRONE_RUNNING && !done_) {
+    if (done_) break;
+    Watch();
+    if (InRun()) {
       if (last_measurement_ns_ == 0) last_measurement_ns_ = WallNs();
       const double idle_s = static_cast<double>(WallNs() - last_measurement_ns_) * 1e-9;
       if (idle_s > opt_.idle_timeout_s) {

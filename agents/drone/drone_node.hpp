@@ -10,7 +10,9 @@
 #include <string>
 
 #include "control/onboard_controller.hpp"
+#include "dds/rejects.hpp"
 #include "dds/shoal_dds.hpp"
+#include "scenario/scenario.hpp"
 
 namespace shoal::app {
 
@@ -36,7 +38,14 @@ class DroneNode {
   /// fatal error or no measurement for idle_timeout_s while running (exit 1).
   /// A CONFIGURE for another run while running is ignored: one run at a time.
   /// A START for a run it was not configured for (the process was restarted,
-  /// or started late) makes it join that run in progress.
+  /// or started late) makes it join that run in progress, disarmed: zero
+  /// thrust until it has fresh data and the supervisor arms it.
+  ///
+  /// Failsafes (README, "Faults and failsafes"): own-state data older than
+  /// faults.stale_after_periods -> STALE, zero thrust, until fresh data; the
+  /// plant's writer losing liveliness -> FAILSAFE, zero thrust, until it is
+  /// back or the run stops; the supervisor's -> the leader holds the
+  /// reference when faults.on_supervisor_loss is hold.
   int Run();
   /// Thread-safe: makes Run return.
   void Wake();
@@ -48,7 +57,20 @@ class DroneNode {
   bool Configure(const shoal_RunControl& rc);
   /// Whether the sample was this run's and this drone's (and was acted on).
   bool OnMeasurement(const shoal_Measurement& m);
+  void OnArm(const shoal_ArmCommand& a);
+  /// Zero thrust for the last step (valid = false: the plant applies it at once).
+  void CommandZero();
+  /// The state while flying: RUNNING, or the failsafe/disarmed state in force.
+  void SetFlightState(shoal_DroneState state, const std::string& detail);
+  /// Liveliness of the plant (Measurement writer) and the supervisor
+  /// (RunControl writer), and the realtime stale timer.
+  void Watch();
   void PublishStatus(shoal_DroneState state, const std::string& detail);
+  void NoteReject(dds::Reject reason, std::uint64_t step);
+  bool InRun() const {
+    return state_ == shoal_DRONE_RUNNING || state_ == shoal_DRONE_STALE ||
+           state_ == shoal_DRONE_DISARMED || (state_ == shoal_DRONE_FAILSAFE && ctrl_ && started_);
+  }
 
   DroneOptions opt_;
   dds::Participant participant_;
@@ -58,6 +80,7 @@ class DroneNode {
   dds::Topic<shoal_DroneTelemetry> t_tel_;
   dds::Topic<shoal_DroneStatus> t_status_;
   dds::Topic<shoal_RunControl> t_rc_;
+  dds::Topic<shoal_ArmCommand> t_arm_;
   dds::Publisher own_pub_;
   dds::Subscriber own_sub_;
   dds::Reader<shoal_Measurement> meas_;
@@ -66,20 +89,34 @@ class DroneNode {
   dds::Writer<shoal_DroneTelemetry> tel_;
   dds::Writer<shoal_DroneStatus> status_;
   dds::Reader<shoal_RunControl> rc_;
+  dds::Reader<shoal_ArmCommand> arm_;
   dds::WaitSet waitset_;
   dds::ReadCondition meas_cond_;
   dds::ReadCondition rc_cond_;
+  dds::ReadCondition arm_cond_;
 
   std::atomic<bool> stop_{false};
   bool done_ = false;
   int exit_code_ = 0;
   std::uint64_t run_id_ = 0;
   double control_period_s_ = 0.01;
+  FaultSpec faults_;
+  bool realtime_ = false;
+  double rate_factor_ = 1.0;
+  std::uint64_t incarnation_ = 0;
+  bool started_ = false;      // the run was started (or joined)
+  bool armed_ = false;        // thrust on (a joining drone waits for the supervisor)
+  bool arm_requested_ = false;
+  bool ready_to_arm_ = false;
+  double fresh_since_s_ = -1.0;  // run time since which the data has been fresh (disarmed)
+  bool plant_alive_ = false, plant_lost_ = false;
+  bool supervisor_alive_ = false, supervisor_lost_ = false;
+  dds::RejectCounts rejects_;
+  int drone_detail_leading_ = 0;  // the lead taken over, as last announced
   std::optional<OnboardController> ctrl_;
   shoal_DroneState state_ = shoal_DRONE_STARTING;
   std::uint64_t last_step_ = 0;
   std::uint32_t acoustic_sent_ = 0;
-  std::uint64_t invalid_inputs_ = 0;
   std::uint64_t measurements_ = 0;          // used in this run
   std::uint64_t ignored_run_id_ = 0;        // last CONFIGURE ignored while running
   std::int64_t last_measurement_ns_ = 0;    // wall clock of the last measurement

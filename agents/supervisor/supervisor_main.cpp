@@ -45,6 +45,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(10.0, 60000.0))
       ->capture_default_str();
   app.add_flag("--no-progress", no_progress, "no progress line on stderr");
+  app.add_flag("--attach", opt.attach,
+               "record a run already in progress (its supervisor died): no CONFIGURE or START of "
+               "a new run; the run id comes from the plant");
   app.add_flag("--list-topics", list_topics, "print the topic table and exit");
   app.add_flag("--print-vehicles", print_vehicles,
                "validate the scenario, print its vehicle ids (one per line, leader first) and exit");

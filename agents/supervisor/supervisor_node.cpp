@@ -40,6 +40,7 @@ const char* StateName(shoal_DroneState s) {
     case shoal_DRONE_STALE: return "STALE";
     case shoal_DRONE_FAILSAFE: return "FAILSAFE";
     case shoal_DRONE_DONE: return "DONE";
+    case shoal_DRONE_DISARMED: return "DISARMED";
   }
   return "?";
 }
@@ -67,7 +68,7 @@ SupervisorNode::SupervisorNode(const SupervisorOptions& o)
       t_tel_(participant_),
       t_dstatus_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
       t_pstatus_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
-      t_rc_(participant_),
+      t_rc_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
       drones_sub_(participant_, {dds::kAllDronesPartition}),
       truth_(participant_, t_truth_),
       tel_(drones_sub_, t_tel_),
@@ -78,12 +79,19 @@ SupervisorNode::SupervisorNode(const SupervisorOptions& o)
       truth_cond_(truth_),
       tel_cond_(tel_),
       dstatus_cond_(dstatus_),
-      pstatus_cond_(pstatus_) {
+      pstatus_cond_(pstatus_),
+      t_arm_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}) {
   for (size_t k = 0; k < scenario_.vehicles.size(); ++k) {
     index_of_[scenario_.vehicles[k].id] = static_cast<int>(k);
     if (scenario_.vehicles[k].leader) leader_index_ = static_cast<int>(k);
   }
   samples_.resize(scenario_.vehicles.size());
+  for (const VehicleSpec& v : scenario_.vehicles) {
+    arm_pubs_.push_back(std::make_unique<dds::Publisher>(
+        participant_, std::vector<std::string>{dds::DronePartition(v.id)}));
+    arm_writers_.push_back(std::make_unique<dds::Writer<shoal_ArmCommand>>(*arm_pubs_.back(), t_arm_));
+  }
+  leading_ = scenario_.LeaderId();
   inputs_.resize(scenario_.vehicles.size());
   waitset_.Attach(truth_cond_, kTruth);
   waitset_.Attach(tel_cond_, kTel);
@@ -107,6 +115,9 @@ void SupervisorNode::Event(const std::string& what) {
   const double t = any_truth_ ? static_cast<double>(last_truth_step_) * scenario_.ControlPeriod() : 0.0;
   events_ << fmt::format("{:10.3f} {}\n", t, what);
   events_.flush();
+  if (event_log_.size() < 1000) {
+    event_log_.push_back({t, static_cast<double>(WallNs() - wall_start_ns_) * 1e-9, what});
+  }
   spdlog::info("{}", what);
 }
 
@@ -130,18 +141,30 @@ void SupervisorNode::TakeStatus() {
         if (info.instance_state == DDS_NOT_ALIVE_NO_WRITERS_INSTANCE_STATE &&
             index_of_.count(s.drone_id) && drone_state_[s.drone_id] != shoal_DRONE_DONE) {
           Event(fmt::format("drone {} lost liveliness (process gone?)", s.drone_id));
+          if (drone_state_.count(s.drone_id) && !busy_.count(s.drone_id)) DroneLost(s.drone_id);
         }
         continue;
       }
       if (!FromItsDrone(dstatus_senders_, info, s.drone_id, "status")) continue;
       if (!index_of_.count(s.drone_id)) {
-        if (unknown_ids_++ == 0) Event(fmt::format("status from unknown drone id {} ignored", s.drone_id));
+        if (rejects_.Note(dds::Reject::kUnknownId)) Event(fmt::format("status from unknown drone id {} ignored", s.drone_id));
         continue;
       }
       if (s.run_id != run_id_ && s.state != shoal_DRONE_STARTING) {
         busy_.insert(s.drone_id);  // alive, but in another run
         continue;
       }
+      // A new process for a drone (restarted): back in the formation once armed.
+      const auto inc = incarnation_.find(s.drone_id);
+      if (inc != incarnation_.end() && inc->second != s.incarnation && s.incarnation != 0) {
+        Event(fmt::format("drone {}: a new process (restarted)", s.drone_id));
+        auto it = std::find(lost_.begin(), lost_.end(), s.drone_id);
+        if (it != lost_.end()) {
+          lost_.erase(it);
+          ++rejoins_;
+        }
+      }
+      incarnation_[s.drone_id] = s.incarnation;
       const auto prev = drone_state_.count(s.drone_id) ? drone_state_[s.drone_id] : shoal_DRONE_STARTING;
       drone_state_[s.drone_id] = s.state;
       // A restarted drone may go from RUNNING to RUNNING ("joined the run in
@@ -156,6 +179,14 @@ void SupervisorNode::TakeStatus() {
       if (s.state == shoal_DRONE_FAILSAFE && failsafe_reported_.insert(s.drone_id).second) {
         metrics_.AddFailsafe();
       }
+      if (detail_changed && std::strstr(s.detail, "took over the reference") != nullptr &&
+          leading_ != s.drone_id) {
+        Event(fmt::format("hand-over: drone {} leads in place of drone {}", s.drone_id, leading_));
+        leading_ = s.drone_id;
+        ++handovers_;
+        degraded_ = true;
+      }
+      MaybeArm(s);
     }
   }
   dds::SampleBuffer<shoal_PlantStatus, 8> ps;
@@ -189,6 +220,89 @@ void SupervisorNode::TakeStatus() {
       }
     }
   }
+}
+
+void SupervisorNode::DroneLost(int id) {
+  if (std::find(lost_.begin(), lost_.end(), id) != lost_.end()) return;
+  lost_.push_back(id);
+  std::sort(lost_.begin(), lost_.end());
+  degraded_ = true;
+  const int next = ActiveLeader(scenario_.LeaderId(), scenario_.faults.leader_successors, lost_);
+  if (id == leading_) {
+    Event(next != 0 ? fmt::format("the leader (drone {}) is lost: drone {} is its successor", id, next)
+                    : fmt::format("the leader (drone {}) is lost and no successor is left", id));
+  }
+  const std::vector<int> cut = CutOffFromReference(scenario_, lost_);
+  if (!cut.empty()) {
+    Event(fmt::format("drone(s) {} can no longer reach the reference (lost: {})",
+                      fmt::join(cut, ", "), fmt::join(lost_, ", ")));
+  } else {
+    Event(fmt::format("the sensing graph still reaches every live drone (lost: {})",
+                      fmt::join(lost_, ", ")));
+  }
+}
+
+void SupervisorNode::MaybeArm(const shoal_DroneStatus& s) {
+  if (s.state != shoal_DRONE_DISARMED || !s.ready_to_arm || s.run_id != run_id_) return;
+  if (!scenario_.faults.rearm) return;
+  auto& armed = armed_incarnation_[s.drone_id];
+  if (armed == s.incarnation) return;
+  armed = s.incarnation;
+  shoal_ArmCommand a{};
+  a.drone_id = s.drone_id;
+  a.run_id = run_id_;
+  a.incarnation = s.incarnation;
+  a.stamp_ns = std::llround(static_cast<double>(last_truth_step_) * scenario_.ControlPeriod() * 1e9);
+  a.armed = true;
+  std::strncpy(a.reason, "fresh data after rejoining", sizeof(a.reason) - 1);
+  const dds_return_t rc = arm_writers_[static_cast<size_t>(index_of_.at(s.drone_id))]->Write(a);
+  if (rc < 0) {
+    Event(fmt::format("drone {}: arm command failed: {}", s.drone_id, dds::RetcodeText(rc)));
+    return;
+  }
+  Event(fmt::format("drone {}: armed after rejoining (fresh data)", s.drone_id));
+}
+
+void SupervisorNode::WriteRunControl(shoal_RunCommand command) {
+  shoal_RunControl rc{};
+  rc.run_id = run_id_;
+  rc.command = command;
+  rc.step = command == shoal_RUN_STOP ? last_truth_step_ : 0;
+  const std::string path = std::filesystem::absolute(opt_.scenario_path).string();
+  std::strncpy(rc.scenario_path, path.c_str(), sizeof(rc.scenario_path) - 1);
+  rc.clock = scenario_.clock == ClockMode::kRealtime ? shoal_CLOCK_REALTIME : shoal_CLOCK_LOCKSTEP;
+  rc.rate_factor = opt_.rate_factor;
+  dds::Check(rc_.Write(rc), "RunControl");
+}
+
+bool SupervisorNode::WaitAttach() {
+  Event(fmt::format("attach: looking for a run of {} in progress", opt_.scenario_path));
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(opt_.ready_timeout_s);
+  std::array<dds_attach_t, 8> fired{};
+  dds::SampleBuffer<shoal_PlantStatus, 8> ps;
+  while (!stop_) {
+    for (std::int32_t n; (n = pstatus_.TakeInto(ps)) > 0;) {
+      for (std::int32_t i = 0; i < n; ++i) {
+        if (!ps.info(i).valid_data || ps[i].state != shoal_PLANT_RUNNING) continue;
+        run_id_ = ps[i].run_id;
+        attached_at_step_ = ps[i].step;
+        plant_ = ps[i];
+      }
+    }
+    if (plant_) {
+      Event(fmt::format("attach: run {:#x} at step {}", run_id_, attached_at_step_));
+      WriteRunControl(shoal_RUN_START);  // late joiners find the run again
+      return true;
+    }
+    if (std::chrono::steady_clock::now() > deadline) {
+      not_ready_ = fmt::format("attach: no run in progress found within {} s", opt_.ready_timeout_s);
+      Event(not_ready_);
+      return false;
+    }
+    waitset_.Wait(std::chrono::milliseconds(100), fired);
+  }
+  return false;
 }
 
 bool SupervisorNode::WaitReady() {
@@ -292,7 +406,7 @@ bool SupervisorNode::FromItsDrone(dds::DroneSenders& senders, const dds_sample_i
                                   std::int32_t drone_id, const char* what) {
   const int sender = senders.DroneOf(info.publication_handle);
   if (sender == drone_id) return true;
-  if (++rejected_ <= 3) {
+  if (rejects_.Note(dds::Reject::kSender)) {
     Event(fmt::format("{} for drone {} written in {} rejected", what, drone_id,
                       dds::SenderText(sender)));
   }
@@ -304,15 +418,23 @@ void SupervisorNode::TakeTelemetry() {
   dds::Sample<shoal_DroneTelemetry> t;
   while (tel_.TakeOne(t) > 0) {
     if (!FromItsDrone(tel_senders_, t.info(), t->drone_id, "telemetry")) continue;
-    if (t->run_id != run_id_) continue;
+    if (t->run_id != run_id_) continue;  // another run's (a writer's history): not ours to count
+    if (const auto why = dds::CheckTelemetry(*t)) {
+      if (rejects_.Note(*why)) {
+        Event(fmt::format("telemetry of drone {} step {} rejected: {}", t->drone_id, t->step,
+                          dds::RejectName(*why)));
+      }
+      continue;
+    }
     auto it = index_of_.find(t->drone_id);
     if (it == index_of_.end()) {
-      if (unknown_ids_++ == 0) Event(fmt::format("telemetry from unknown drone id {} ignored", t->drone_id));
+      if (rejects_.Note(dds::Reject::kUnknownId)) Event(fmt::format("telemetry from unknown drone id {} ignored", t->drone_id));
       continue;
     }
     InputCounts& counts = inputs_[static_cast<size_t>(it->second)];
     counts.measurements = std::max(counts.measurements, t->measurements);
     counts.foreign = std::max(counts.foreign, t->foreign_measurements);
+    counts.rejected = std::max(counts.rejected, t->rejected_samples);
     if (t->step < next_emit_) continue;
     StepRecord& r = At(t->step);
     TelemetryRow row;
@@ -414,11 +536,7 @@ void SupervisorNode::Progress(bool final_line) {
 }
 
 int SupervisorNode::Finish(int code, const std::string& reason) {
-  shoal_RunControl rc{};
-  rc.run_id = run_id_;
-  rc.command = shoal_RUN_STOP;
-  rc.step = last_truth_step_;
-  rc_.Write(rc);
+  WriteRunControl(shoal_RUN_STOP);
   Flush(true);
   csv_->Flush();
   const double wall = static_cast<double>(WallNs() - wall_start_ns_) * 1e-9;
@@ -433,6 +551,7 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
     const InputCounts& counts = inputs_[static_cast<size_t>(index_of_.at(d["id"].get<int>()))];
     d["measurements"] = counts.measurements;
     d["foreign_measurements"] = counts.foreign;
+    d["rejected_samples"] = counts.rejected;
     used += counts.measurements;
   }
   // What the transport delivered, as the application saw it: measurements a
@@ -446,7 +565,8 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   } else {
     s["delivery"] = nullptr;
   }
-  s["rejected_samples"] = {{"supervisor", rejected_},
+  s["rejected_samples"] = {{"supervisor", rejects_.total()},
+                           {"supervisor_reasons", rejects_.Text()},
                            {"plant", plant_ ? plant_->rejected_samples : 0}};
   if (plant_) {
     s["misses"] = plant_->misses;
@@ -462,10 +582,36 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
     }
   }
   if (scenario_.clock == ClockMode::kRealtime) s["rate_factor"] = opt_.rate_factor;
-  // A run fails on a collision, a miss or a failsafe even if it completed.
+  // Faults: what was lost, who led, what came back, and every event.
+  nlohmann::json lost = nlohmann::json::array();
+  for (int id : lost_) lost.push_back(id);
+  s["faults"] = {{"lost_drones", lost},
+                 {"handovers", handovers_},
+                 {"rejoins", rejoins_},
+                 {"leader", leading_},
+                 {"cut_off_from_reference", CutOffFromReference(scenario_, lost_)}};
+  if (opt_.attach) s["attached_at_step"] = attached_at_step_;
+  nlohmann::json events = nlohmann::json::array();
+  for (const EventRecord& e : event_log_) events.push_back({{"t_s", e.t_s}, {"wall_s", e.wall_s}, {"what", e.what}});
+  s["events"] = events;
+  // A run fails on a collision, a miss or a failsafe even if it completed;
+  // when drones were lost (misses and failsafes then follow from the fault)
+  // and the rest flew on without a collision, it is degraded.
   int final_code = code;
   std::string final_reason = reason;
-  if (final_code == 0) {
+  if (final_code == 0 && (degraded_ || rejoins_ > 0)) {
+    if (s["collisions"].get<int>() > 0) {
+      final_code = 3;
+      final_reason = fmt::format("{} collision(s) after a fault", s["collisions"].get<int>());
+    } else {
+      final_code = 4;
+      std::vector<std::string> why;
+      if (!lost_.empty()) why.push_back(fmt::format("drone(s) {} lost", fmt::join(lost_, ", ")));
+      if (handovers_ > 0) why.push_back(fmt::format("drone {} led after a hand-over", leading_));
+      if (rejoins_ > 0) why.push_back(fmt::format("{} drone(s) rejoined", rejoins_));
+      final_reason = fmt::format("completed degraded: {}", fmt::join(why, ", "));
+    }
+  } else if (final_code == 0) {
     std::vector<std::string> why;
     if (s["collisions"].get<int>() > 0) why.push_back(fmt::format("{} collision(s)", s["collisions"].get<int>()));
     if (scenario_.clock == ClockMode::kLockstep && s["misses"].get<long>() > 0) {
@@ -477,7 +623,10 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
       final_reason = fmt::format("{}", fmt::join(why, ", "));
     }
   }
-  s["result"] = final_code == 0 ? "ok" : (final_code == 130 ? "interrupted" : "failed");
+  s["result"] = final_code == 0     ? "ok"
+                : final_code == 4   ? "degraded"
+                : final_code == 130 ? "interrupted"
+                                    : "failed";
   s["reason"] = final_reason;
   WriteJson(s, out_dir_ + "/summary.json");
   Event(fmt::format("run end: {} ({})", s["result"].get<std::string>(), final_reason));
@@ -498,16 +647,14 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
 
 int SupervisorNode::Run() {
   wall_start_ns_ = WallNs();
-  if (!WaitReady()) return Finish(stop_ ? 130 : 3, stop_ ? "interrupted" : not_ready_);
-  shoal_RunControl rc{};
-  rc.run_id = run_id_;
-  rc.command = shoal_RUN_START;
-  std::strncpy(rc.scenario_path, std::filesystem::absolute(opt_.scenario_path).c_str(),
-               sizeof(rc.scenario_path) - 1);
-  rc.clock = scenario_.clock == ClockMode::kRealtime ? shoal_CLOCK_REALTIME : shoal_CLOCK_LOCKSTEP;
-  rc.rate_factor = opt_.rate_factor;
-  dds::Check(rc_.Write(rc), "RunControl START");
-  Event("start");
+  if (opt_.attach) {
+    if (!WaitAttach()) return Finish(stop_ ? 130 : 3, stop_ ? "interrupted" : not_ready_);
+    Event("recording");
+  } else {
+    if (!WaitReady()) return Finish(stop_ ? 130 : 3, stop_ ? "interrupted" : not_ready_);
+    WriteRunControl(shoal_RUN_START);
+    Event("start");
+  }
   wall_start_ns_ = WallNs();
   last_truth_wall_ns_ = WallNs();
   std::int64_t last_progress = WallNs();

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "dds/rejects.hpp"
 #include "dds/shoal_dds.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/metrics.hpp"
@@ -31,6 +32,9 @@ struct SupervisorOptions {
   double stall_timeout_s = 30.0;   ///< abort when no ground truth arrives for this long
   std::string plot_script;         ///< python script making the figures; empty: none
   bool progress = true;            ///< one status line per second on stderr
+  /// Record the run in progress instead of starting one (the previous
+  /// supervisor died): the run id comes from the plant's status.
+  bool attach = false;
 };
 
 class SupervisorNode {
@@ -42,8 +46,9 @@ class SupervisorNode {
   SupervisorNode& operator=(const SupervisorNode&) = delete;
 
   /// Runs the whole run; returns 0 on success, 3 when the run failed (a drone
-  /// missing, a collision, misses, a plant error), 130 when interrupted. The
-  /// run folder is written in every case.
+  /// missing, a collision, misses, a plant error), 4 when it completed
+  /// degraded (drones were lost and the rest flew on: no collision), 130
+  /// when interrupted. The run folder is written in every case.
   int Run();
   void Wake();
 
@@ -59,6 +64,14 @@ class SupervisorNode {
 
   void Event(const std::string& what);
   bool WaitReady();
+  /// --attach: waits for the plant's status of a run in progress, takes its
+  /// run id and repeats its START (so late joiners still find the run).
+  bool WaitAttach();
+  void WriteRunControl(shoal_RunCommand command);
+  /// A drone's process is gone (its status writer lost liveliness).
+  void DroneLost(int id);
+  /// Arms a drone that rejoined once it reports fresh data (faults.rearm).
+  void MaybeArm(const shoal_DroneStatus& s);
   void Record();
   void TakeTruth();
   void TakeTelemetry();
@@ -103,7 +116,7 @@ class SupervisorNode {
   std::set<int> busy_;           // drones seen running another run
   bool plant_seen_ = false;      // the plant was seen idle or in another run
   struct InputCounts {
-    std::uint64_t measurements = 0, foreign = 0;  // as the drone last reported them
+    std::uint64_t measurements = 0, foreign = 0, rejected = 0;  // as the drone last reported them
   };
   std::vector<InputCounts> inputs_;  // by scenario index
   std::map<int, shoal_DroneState> drone_state_;
@@ -116,8 +129,8 @@ class SupervisorNode {
   std::uint64_t next_emit_ = 0;
   std::uint64_t last_truth_step_ = 0;
   bool any_truth_ = false;
-  long telemetry_gaps_ = 0, truth_gaps_ = 0, unknown_ids_ = 0;
-  long rejected_ = 0;  // telemetry and status written for another drone than the writer's
+  long telemetry_gaps_ = 0, truth_gaps_ = 0;
+  dds::RejectCounts rejects_;  // telemetry and status refused (wrong sender, malformed)
   std::vector<DroneSample> samples_;
   int leader_index_ = 0;
   int leader_mode_ = 0;
@@ -126,6 +139,23 @@ class SupervisorNode {
   std::int64_t wall_start_ns_ = 0;
   std::int64_t last_truth_wall_ns_ = 0;
   std::set<int> failsafe_reported_;
+
+  // Faults: events with their times, the drones lost, hand-overs, re-arms.
+  struct EventRecord {
+    double t_s, wall_s;
+    std::string what;
+  };
+  std::vector<EventRecord> event_log_;
+  std::vector<int> lost_;                          // ascending
+  std::map<int, std::uint64_t> incarnation_;       // drone id -> its process's incarnation
+  std::map<int, std::uint64_t> armed_incarnation_; // the incarnation last armed
+  int leading_ = 0;                                // who leads, as the supervisor knows it
+  long rejoins_ = 0, handovers_ = 0;
+  bool degraded_ = false;
+  std::uint64_t attached_at_step_ = 0;
+  std::vector<std::unique_ptr<dds::Publisher>> arm_pubs_;
+  std::vector<std::unique_ptr<dds::Writer<shoal_ArmCommand>>> arm_writers_;  // by scenario index
+  dds::Topic<shoal_ArmCommand> t_arm_;
 };
 
 }  // namespace shoal::app

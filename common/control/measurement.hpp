@@ -15,6 +15,7 @@ namespace shoal {
 inline constexpr int kMaxNeighbours = 32;
 inline constexpr int kMaxObstacles = 16;
 inline constexpr int kMaxAcoustic = 8;
+inline constexpr int kMaxLost = 64;
 
 /// Camera observation of neighbour j by drone i. Poses relative, in i's body
 /// frame at the observation time.
@@ -64,6 +65,9 @@ struct AcousticMessage {
 struct Measurement {
   std::uint64_t step = 0;
   double t_s = 0.0;       ///< run time of the sample (s)
+  /// Time the own-state sensors took psi and nu (s, run clock); older than
+  /// t_s when their link delays or loses samples.
+  double own_stamp_s = 0.0;
   double psi = 0.0;       ///< own heading from the compass, NED (rad)
   Vector3d nu = Vector3d::Zero();  ///< own body velocity (u, v, r) from DVL/IMU
 
@@ -82,6 +86,12 @@ struct Measurement {
 
   int n_acoustic = 0;
   std::array<AcousticMessage, kMaxAcoustic> acoustic{};
+
+  /// Vehicles the acoustic network reports lost (their modem went silent):
+  /// a drone drops them from e_i (they stay obstacles) and, when the leader
+  /// is among them, the leader's successor takes over the reference.
+  int n_lost = 0;
+  std::array<int, kMaxLost> lost{};
 };
 
 }  // namespace shoal

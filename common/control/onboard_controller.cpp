@@ -20,6 +20,10 @@ void OnboardConfig::Validate() const {
   if (!(control_period_s > 0.0) || !std::isfinite(control_period_s)) fail("control period must be positive");
   if (!(acoustic_period_s > 0.0) || !std::isfinite(acoustic_period_s)) fail("acoustic period must be positive");
   if (!(max_observation_age_s > 0.0)) fail("max_observation_age_s must be positive");
+  if (!(stale_after_s > 0.0)) fail("stale_after_s must be positive");
+  const bool successor = std::find(successors.begin(), successors.end(), id) != successors.end();
+  if (successor && leader) fail("the leader cannot be its own successor");
+  if (successor && waypoints.size() < 2) fail("a leader's successor needs the mission plan (waypoints)");
   if (static_cast<int>(senses.size()) > kMaxNeighbours) fail("senses more than 32 neighbours");
   if (formation.size() > 64) fail("formation larger than 64 vehicles");
   bool self = false;
@@ -42,7 +46,7 @@ OnboardController::OnboardController(const OnboardConfig& config)
     : cfg_((config.Validate(), config)),
       ctrl_(config.controller, config.collision_avoidance, config.mass_diag),
       scale_(config.formation_params.scale_rate) {
-  if (cfg_.leader) path_.emplace(cfg_.waypoints, cfg_.speed_mps, cfg_.corner_radius_m);
+  if (cfg_.waypoints.size() >= 2) path_.emplace(cfg_.waypoints, cfg_.speed_mps, cfg_.corner_radius_m);
   n_slots_ = 0;
   for (const FormationMember& f : cfg_.formation) slots_[n_slots_++] = f.offset;
   n_tracks_ = static_cast<int>(cfg_.senses.size());
@@ -61,6 +65,9 @@ void OnboardController::Reset() {
   scale_command_ = 1.0;
   passage_target_ = 1.0;
   passage_seen_s_ = -1e9;
+  hold_requested_ = holding_ = false;
+  hold_path_t_ = path_time_offset_ = 0.0;
+  n_lost_ = 0;
 }
 
 Vector2d OnboardController::Offset(int id) const {
@@ -112,11 +119,19 @@ void OnboardController::UpdateLeaderFormation(const Measurement& m) {
 }
 
 bool OnboardController::LeaderReference(const Measurement& m, ReferenceState& ref) {
-  if (m.has_reference) {
+  // The reference as the plant gives it, unless it was ever held: then this
+  // drone's own copy of the path, shifted by the time spent holding.
+  if (!path_ && !m.has_reference) return false;
+  if (holding_) {
+    ref = path_->At(hold_path_t_);
+    ref.v_n.setZero();
+    ref.r = 0.0;
+  } else if (m.has_reference && (path_time_offset_ == 0.0 || !path_)) {
     ref = m.reference;
   } else {
-    ref = path_->At(m.t_s);
+    ref = path_->At(m.t_s - path_time_offset_);
   }
+  if (!path_) return true;  // no plan: no detour look-ahead
   // Algorithm 1: an obstacle within r_in of the leader triggers a detour plan
   // (once per obstacle); the detour ends by itself after the obstacle.
   if (cfg_.obstacle_avoidance.enabled && m.has_fix && !detour_.active) {
@@ -144,6 +159,26 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
   const double dt = cfg_.control_period_s;
   out = OnboardOutput{};
   out.mode = kModeNominal;
+
+  // Who leads: the lost roster of the acoustic network decides, the same way
+  // on every drone (the leader, else its first live successor).
+  n_lost_ = 0;
+  for (int k = 0; k < m.n_lost && k < kMaxLost; ++k) lost_[n_lost_++] = m.lost[k];
+  const std::span<const int> lost(lost_.data(), n_lost_);
+  auto is_lost = [&](int id) { return std::find(lost.begin(), lost.end(), id) != lost.end(); };
+  const int active = ActiveLeader(cfg_.leader_id, cfg_.successors, lost);
+  const bool leads = active == cfg_.id;
+  out.active_leader = active;
+  if (leads && !cfg_.leader) out.mode |= kModeSuccessor;
+
+  // Own state older than the stale limit: no command can be trusted. Zero
+  // thrust, every adaptive law frozen, until fresh data returns.
+  out.own_age_s = m.t_s - m.own_stamp_s;
+  if (!std::isfinite(out.own_age_s) || out.own_age_s > cfg_.stale_after_s + 1e-9) {
+    out.mode |= kModeStale;
+    out.formation_scale = scale_.value();
+    return;
+  }
 
   // Own state: dead-reckon with the previous step's velocity, then record.
   if (std::isfinite(m.t_s) && std::isfinite(m.psi) && m.nu.allFinite()) {
@@ -183,9 +218,9 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
     }
   }
 
-  // Formation scale: the leader decides (eq. 30) and broadcasts; the others
-  // follow the leader's latest acoustic command.
-  if (cfg_.leader) {
+  // Formation scale: whoever leads decides (eq. 30) and broadcasts; the
+  // others follow the latest acoustic command of the one leading.
+  if (leads) {
     UpdateLeaderFormation(m);
     if (m.t_s - last_acoustic_s_ >= cfg_.acoustic_period_s - 1e-9) {
       last_acoustic_s_ = m.t_s;
@@ -195,7 +230,7 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
   } else {
     for (int k = 0; k < m.n_acoustic && k < kMaxAcoustic; ++k) {
       const AcousticMessage& a = m.acoustic[k];
-      if (a.from == cfg_.leader_id && std::isfinite(a.formation_scale) && a.formation_scale > 0.0)
+      if (a.from == active && std::isfinite(a.formation_scale) && a.formation_scale > 0.0)
         scale_.set_target(a.formation_scale);
     }
   }
@@ -208,38 +243,78 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
   int n_links = 0, n_rel = 0;
   double oldest = 0.0;
   const Matrix2d rt = Rot2(m.psi).transpose();
+  auto relative = [&](const Track& tr, double age) {
+    RelativeState rel;
+    if (cfg_.predict_neighbours) {
+      rel.p_n = tr.q + age * tr.v_n - now_.p_odo;
+      rel.v_n = tr.v_n - now_.v_n;
+      rel.psi = WrapAngle(tr.psi + age * tr.r - now_.psi);
+      rel.r = tr.r - now_.r;
+    } else {
+      rel = tr.held;
+    }
+    return rel;
+  };
   for (int t = 0; t < n_tracks_; ++t) {
     const Track& tr = tracks_[t];
     const double age = m.t_s - tr.stamp;
     if (!tr.valid || age > cfg_.max_observation_age_s) continue;
+    const RelativeState rel = relative(tr, age);
+    // A lost vehicle is still a body in the water: an obstacle, never a
+    // neighbour to keep formation with.
+    rel_b_[n_rel++] = rt * rel.p_n;
+    if (is_lost(tr.id)) continue;
     ConsensusLink& l = links_[n_links++];
     l.a = 1.0;
-    if (cfg_.predict_neighbours) {
-      l.rel.p_n = tr.q + age * tr.v_n - now_.p_odo;
-      l.rel.v_n = tr.v_n - now_.v_n;
-      l.rel.psi = WrapAngle(tr.psi + age * tr.r - now_.psi);
-      l.rel.r = tr.r - now_.r;
-    } else {
-      l.rel = tr.held;
-    }
+    l.rel = rel;
     l.delta_j = scale * Offset(tr.id);
-    rel_b_[n_rel++] = rt * l.rel.p_n;
     oldest = std::max(oldest, age);
   }
   out.neighbours_used = n_links;
   out.oldest_observation_age_s = oldest;
-  if (!cfg_.leader && n_tracks_ > 0 && n_links == 0) out.mode |= kModeNoNeighbour;
+  if (!leads && n_tracks_ > 0 && n_links == 0) {
+    out.mode |= kModeNoNeighbour;
+    // Nobody fresh in sight: hold station in the formation relative to the
+    // last estimates of the live neighbours, taken as standing still there.
+    for (int t = 0; t < n_tracks_; ++t) {
+      const Track& tr = tracks_[t];
+      if (!tr.valid || is_lost(tr.id)) continue;
+      ConsensusLink& l = links_[n_links++];
+      l.a = 1.0;
+      l.rel.p_n = tr.q - now_.p_odo;
+      l.rel.v_n = -now_.v_n;
+      l.rel.psi = WrapAngle(tr.psi - now_.psi);
+      l.rel.r = -now_.r;
+      l.delta_j = scale * Offset(tr.id);
+    }
+    if (n_links > 0) out.mode |= kModeHoldStation;
+  }
 
-  if (cfg_.senses_reference && m.has_fix) {
+  if (leads) {
+    // Holding the reference (the supervisor is lost and the policy says
+    // hold): freeze the path time; on release go on from where it stopped.
+    const double path_t = m.t_s - path_time_offset_;
+    if (hold_requested_ && !holding_ && path_) {
+      holding_ = true;
+      hold_path_t_ = path_t;
+    } else if (!hold_requested_ && holding_) {
+      holding_ = false;
+      path_time_offset_ = m.t_s - hold_path_t_;
+    }
+    if (holding_) out.mode |= kModeHoldReference;
+  }
+  const bool senses_reference = cfg_.leader ? cfg_.senses_reference : leads;
+  if (senses_reference && m.has_fix) {
     ReferenceState ref;
-    LeaderReference(m, ref);
-    ConsensusLink& l = links_[n_links++];
-    l.a = 1.0;
-    l.rel.p_n = ref.p_n - m.eta.head<2>();
-    l.rel.psi = WrapAngle(ref.psi - m.psi);
-    l.rel.v_n = ref.v_n - Rot2(m.psi) * m.nu.head<2>();
-    l.rel.r = ref.r - m.nu[2];
-    l.delta_j = Vector2d::Zero();
+    if (LeaderReference(m, ref)) {
+      ConsensusLink& l = links_[n_links++];
+      l.a = 1.0;
+      l.rel.p_n = ref.p_n - m.eta.head<2>();
+      l.rel.psi = WrapAngle(ref.psi - m.psi);
+      l.rel.v_n = ref.v_n - Rot2(m.psi) * m.nu.head<2>();
+      l.rel.r = ref.r - m.nu[2];
+      l.delta_j = Vector2d::Zero();
+    }
   }
   if (detour_.active) out.mode |= kModeDetour;
   out.detour_active = detour_.active;

@@ -26,6 +26,9 @@ struct OnboardConfig {
   int id = 0;
   bool leader = false;
   int leader_id = 0;
+  /// Who takes over the reference, in order, when the leader is lost
+  /// (faults.leader_successors); a successor needs the mission plan.
+  std::vector<int> successors;
   std::vector<int> senses;        ///< the j with a_ij = 1
   bool senses_reference = false;  ///< a_iL = 1
   std::vector<FormationMember> formation;  ///< every vehicle's nominal offset
@@ -39,12 +42,16 @@ struct OnboardConfig {
   double control_period_s = 0.01;
   double acoustic_period_s = 0.5;      ///< leader's formation broadcasts
   double max_observation_age_s = 1.0;  ///< older neighbour observations are dropped
+  /// Own-state data older than this (s) is stale: zero thrust, adaptive laws
+  /// frozen, until fresh data returns (faults.stale_after_periods periods).
+  double stale_after_s = 0.03;
   /// Between frames, predict each neighbour forward by its observation's age
   /// at constant velocity, compensating the drone's own motion since (true),
   /// or use the last observation as it was taken (false: the naive hold).
   bool predict_neighbours = true;
 
-  /// Leader's mission plan (used for the detour look-ahead).
+  /// Mission plan of the leader and its successors (the reference when the
+  /// plant gives none, and the detour look-ahead).
   std::vector<Vector2d> waypoints;
   double speed_mps = 0.2;
   double corner_radius_m = 2.0;
@@ -59,6 +66,12 @@ enum ModeBits : int {
   kModeShrunk = 1 << 1,       ///< formation scale below 1
   kModeInvalidInput = 1 << 2, ///< measurement non-finite: zero thrust
   kModeNoNeighbour = 1 << 3,  ///< a follower sees none of its neighbours
+  kModeStale = 1 << 4,        ///< own-state data too old: zero thrust, laws frozen
+  kModeHoldStation = 1 << 5,  ///< no fresh neighbour: holding station on the last estimates
+  kModeHoldReference = 1 << 6,///< leading, the reference held in place (supervisor lost, policy hold)
+  kModeSuccessor = 1 << 7,    ///< leading in place of the lost leader
+  // 1 << 8 is the recording's "no telemetry" mark (sim/telemetry.hpp).
+  kModeDisarmed = 1 << 9,     ///< set by shoal-drone: disarmed, zero thrust
 };
 
 struct OnboardOutput {
@@ -71,6 +84,8 @@ struct OnboardOutput {
   int mode = kModeNominal;
   double oldest_observation_age_s = 0.0;  ///< of the neighbour observations in use
   int neighbours_used = 0;
+  int active_leader = 0;       ///< who leads now, as this drone knows it (0: nobody left)
+  double own_age_s = 0.0;      ///< age of the own-state data used (s)
 };
 
 class OnboardController {
@@ -85,6 +100,12 @@ class OnboardController {
   const Detour& detour() const { return detour_; }
   /// Back to the documented start state: c0, Ŵ = 0, S = 0, scale 1, no tracks.
   void Reset();
+  /// The adaptive laws back to their start (c0, Ŵ = 0, S = 0), the tracks
+  /// kept: a drone armed after a warm-up starts flying from the defaults.
+  void ResetAdaptation() { ctrl_.Reset(); }
+  /// While leading: hold the reference where it is (true), or go on along
+  /// the path from where it was held (false). Takes effect at the next step.
+  void HoldReference(bool hold) { hold_requested_ = hold; }
 
  private:
   /// Own state from own sensors only: heading (compass), velocity and yaw rate
@@ -138,6 +159,11 @@ class OnboardController {
   double scale_command_ = 1.0;
   double passage_target_ = 1.0;
   double passage_seen_s_ = -1e9;
+  bool hold_requested_ = false, holding_ = false;
+  double hold_path_t_ = 0.0;       // path time at which the reference is held
+  double path_time_offset_ = 0.0;  // run time spent holding: path time = t - offset
+  std::array<int, kMaxLost> lost_{};
+  int n_lost_ = 0;
 };
 
 }  // namespace shoal

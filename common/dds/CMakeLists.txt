@@ -13,6 +13,7 @@ add_library(shoal_dds STATIC
   error.cpp
   participant.cpp
   qos.cpp
+  rejects.cpp
   security.cpp
   senders.cpp
   signal_watcher.cpp

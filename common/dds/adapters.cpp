@@ -17,7 +17,7 @@ ConvertStatus ToIdl(const Measurement& m, std::int32_t drone_id, std::uint64_t r
   out.drone_id = drone_id;
   out.run_id = run_id;
   out.step = m.step;
-  out.stamp_ns = NsFromSeconds(m.t_s, time_ok);
+  out.stamp_ns = NsFromSeconds(m.own_stamp_s, time_ok);
   out.psi = m.psi;
   out.u = m.nu.x();
   out.v = m.nu.y();
@@ -88,6 +88,15 @@ ConvertStatus ToIdl(const Measurement& m, std::int32_t drone_id, std::uint64_t r
     status = ConvertStatus::kNoMemory;
   }
 
+  const std::uint32_t n_lost = clamp_count(m.n_lost, kMaxLost);
+  if (std::int32_t* lost = ReserveSequence(out.lost, shoal_MAX_LOST)) {
+    for (std::uint32_t k = 0; k < n_lost; ++k) lost[k] = m.lost[k];
+    out.lost._length = n_lost;
+  } else {
+    out.lost._length = 0;
+    status = ConvertStatus::kNoMemory;
+  }
+
   if (status == ConvertStatus::kOk && !time_ok) status = ConvertStatus::kBadTime;
   return status;
 }
@@ -108,6 +117,7 @@ ConvertStatus FromIdl(const shoal_Measurement& in, double control_period_s,
   out.t_s = control_period_s > 0.0 && std::isfinite(control_period_s)
                 ? static_cast<double>(in.step) * control_period_s
                 : SecondsFromNs(in.stamp_ns);
+  out.own_stamp_s = SecondsFromNs(in.stamp_ns);
   out.psi = in.psi;
   out.nu = Vector3d(in.u, in.v, in.r);
 
@@ -155,6 +165,9 @@ ConvertStatus FromIdl(const shoal_Measurement& in, double control_period_s,
     d.sent_s = SecondsFromNs(a.sent_ns);
     d.formation_scale = a.formation_scale;
   }
+
+  out.n_lost = clamp_count(in.lost._length, in.lost._buffer, kMaxLost);
+  for (int k = 0; k < out.n_lost; ++k) out.lost[static_cast<std::size_t>(k)] = in.lost._buffer[k];
   return status;
 }
 

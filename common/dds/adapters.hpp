@@ -36,6 +36,7 @@ namespace shoal::dds {
 static_assert(shoal_MAX_NEIGHBOURS == kMaxNeighbours, "IDL bound != domain capacity");
 static_assert(shoal_MAX_OBSTACLES == kMaxObstacles, "IDL bound != domain capacity");
 static_assert(shoal_MAX_ACOUSTIC == kMaxAcoustic, "IDL bound != domain capacity");
+static_assert(shoal_MAX_LOST == kMaxLost, "IDL bound != domain capacity");
 
 enum class ConvertStatus {
   kOk,

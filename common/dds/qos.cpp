@@ -69,9 +69,9 @@ Qos SensorStreamQos() {
   q.BestEffort().KeepLast(1).Volatile();
   return q;
 }
-Qos LockstepStreamQos() {
+Qos LockstepStreamQos(dds_duration_t liveliness_lease) {
   Qos q;
-  q.Reliable().KeepLast(kLockstepDepth).Volatile();
+  q.Reliable().KeepLast(kLockstepDepth).Volatile().Liveliness(liveliness_lease);
   return q;
 }
 Qos CommandQos() {
@@ -79,9 +79,9 @@ Qos CommandQos() {
   q.Reliable().KeepLast(kCommandDepth).Volatile();
   return q;
 }
-Qos RunControlQos() {
+Qos RunControlQos(dds_duration_t liveliness_lease) {
   Qos q;
-  q.Reliable().KeepLast(1).TransientLocal();
+  q.Reliable().KeepLast(1).TransientLocal().Liveliness(liveliness_lease);
   return q;
 }
 Qos StatusQos(dds_duration_t liveliness_lease) {
@@ -91,7 +91,7 @@ Qos StatusQos(dds_duration_t liveliness_lease) {
 }
 Qos RecordingQos(std::int32_t depth) {
   Qos q;
-  q.Reliable().KeepLast(depth).Volatile();
+  q.Reliable().KeepLast(depth).TransientLocal();
   return q;
 }
 
@@ -100,11 +100,11 @@ Qos MakeQos(Profile profile, const QosOptions& options) {
     case Profile::kSensorStream:
       return SensorStreamQos();
     case Profile::kLockstepStream:
-      return LockstepStreamQos();
+      return LockstepStreamQos(options.liveliness_lease);
     case Profile::kCommand:
       return CommandQos();
     case Profile::kRunControl:
-      return RunControlQos();
+      return RunControlQos(options.liveliness_lease);
     case Profile::kStatus:
       return StatusQos(options.liveliness_lease);
     case Profile::kRecording:

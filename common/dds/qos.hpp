@@ -13,6 +13,7 @@
 // | shoal/DroneStatus    | drone i -> superv.  | drone/<i> | Status         | on change        |
 // | shoal/PlantStatus    | plant -> supervisor | (default) | Status         | on change + 1 Hz |
 // | shoal/RunControl     | supervisor -> all   | (default) | RunControl     | on command       |
+// | shoal/ArmCommand     | superv. -> drone i  | drone/<i> | RunControl     | on decision      |
 // clang-format on
 // The topic "shoal/X" carries the IDL type shoal::X (C: shoal_X). 100 Hz is
 // the default control rate: the per-step topics follow the configured rate.
@@ -23,7 +24,9 @@
 //   in the realtime clock a drone MAY read Measurement with it (a best-effort
 //   reader matches a reliable writer; a reliable reader does NOT match a
 //   best-effort writer, so writers always offer reliable).
-// - LockstepStream: reliable, keep-last 8. Lockstep needs every Measurement
+// - LockstepStream: reliable, keep-last 8, automatic liveliness with the
+//   lease (default 500 ms): the plant sees a dead drone, and a drone a dead
+//   plant, within about the lease instead of after step time-outs. Lockstep needs every Measurement
 //   and every ThrustCommand delivered, or the plant waits a whole timeout and
 //   counts a miss. Keep-last 1 + reliable loses samples under packet loss
 //   (a newer sample replaces the older before it is retransmitted), so the
@@ -32,16 +35,18 @@
 //   8 is never reached by a live drone.
 // - Command: reliable, keep-last 8. Events that must arrive (acoustic modem
 //   hand-over: the loss is the channel model's job, not the transport's).
-// - RunControl: reliable, transient-local, keep-last 1. A process that joins
-//   late receives the current command; every RunControl sample is
-//   self-contained (scenario, clock, rate repeated), so keep-last 1 suffices.
+// - RunControl: reliable, transient-local, keep-last 1, automatic liveliness
+//   with the lease. A process that joins late receives the current command;
+//   every RunControl sample is self-contained (scenario, clock, rate
+//   repeated), so keep-last 1 suffices. The lease tells the drones that the
+//   supervisor is gone (its policy then applies: continue, or hold).
 // - Status: reliable, transient-local, keep-last 1, automatic liveliness with
 //   a lease (default 500 ms, configurable): the supervisor reads the current
 //   state of each process on joining and sees a killed process within about
 //   the lease (PLATFORM.md: 500 ms lease -> detected after about 405 ms;
 //   without it, the 10 s participant lease). The reader's lease must be >=
 //   the writer's to match (request-offered); use the same value on both ends.
-// - Recording: reliable, keep-last N (default 2048 samples per instance:
+// - Recording: reliable, transient-local, keep-last N (default 2048 samples per instance:
 //   20 s at 100 Hz in realtime, about 0.3 s of a lockstep run, ample for a
 //   lost packet's repair). Recorders want every sample; keep-all would give
 //   back-pressure onto the plant and the drones (a slow recorder would slow
@@ -50,7 +55,10 @@
 //   and costs memory (Cyclone holds a keep-last writer's whole history: 2048
 //   telemetry samples are about 6.5 MB of a drone's 18.5 MB); 256 saved that
 //   but left 1561 telemetry gaps in a loaded lockstep run across network
-//   namespaces, where 2048 leaves none.
+//   namespaces, where 2048 leaves none. Transient-local costs nothing more
+//   (the history is held anyway) and hands a supervisor that attaches to a
+//   run in progress the last N samples of every writer: a recorder gap
+//   shorter than 20 s of a realtime run loses nothing.
 //
 // Readers and writers created without a QoS inherit their topic's QoS, so a
 // Topic<T> made from TopicTraits<T> carries the profile to both ends.
@@ -106,14 +114,16 @@ inline constexpr std::int32_t kDefaultRecordingDepth = 2048;
 
 /// Settings of the profiles that a deployment may change.
 struct QosOptions {
-  dds_duration_t liveliness_lease = kDefaultLivelinessLease;  ///< Status profile (ns, > 0)
+  /// Status, LockstepStream and RunControl profiles (ns, > 0); every end of
+  /// a topic must use the same lease (a reader's lease must be >= the writer's).
+  dds_duration_t liveliness_lease = kDefaultLivelinessLease;
   std::int32_t recording_depth = kDefaultRecordingDepth;      ///< Recording profile (samples, > 0)
 };
 
 Qos SensorStreamQos();
-Qos LockstepStreamQos();
+Qos LockstepStreamQos(dds_duration_t liveliness_lease = kDefaultLivelinessLease);
 Qos CommandQos();
-Qos RunControlQos();
+Qos RunControlQos(dds_duration_t liveliness_lease = kDefaultLivelinessLease);
 /// Throws std::invalid_argument when lease <= 0.
 Qos StatusQos(dds_duration_t liveliness_lease = kDefaultLivelinessLease);
 /// Throws std::invalid_argument when depth <= 0.
@@ -150,6 +160,7 @@ inline constexpr std::string_view kDroneTelemetryTopic = "shoal/DroneTelemetry";
 inline constexpr std::string_view kDroneStatusTopic = "shoal/DroneStatus";
 inline constexpr std::string_view kPlantStatusTopic = "shoal/PlantStatus";
 inline constexpr std::string_view kRunControlTopic = "shoal/RunControl";
+inline constexpr std::string_view kArmCommandTopic = "shoal/ArmCommand";
 
 struct TopicInfo {
   std::string_view name;       ///< DDS topic name
@@ -161,7 +172,7 @@ struct TopicInfo {
   std::string_view why;        ///< reason for the profile
 };
 
-inline constexpr std::array<TopicInfo, 8> kTopics{{
+inline constexpr std::array<TopicInfo, 9> kTopics{{
     {kMeasurementTopic, "shoal::Measurement", Profile::kLockstepStream, "drone/<id>",
      "plant -> drone i", "control rate (100 Hz) per drone",
      "lockstep needs every sample; depth 8 survives retransmits, never blocks the plant"},
@@ -182,6 +193,9 @@ inline constexpr std::array<TopicInfo, 8> kTopics{{
      "on change and 1 Hz", "current state for late joiners; liveliness lease detects a dead plant"},
     {kRunControlTopic, "shoal::RunControl", Profile::kRunControl, "", "supervisor -> all",
      "on command", "late joiners receive the current (self-contained) command"},
+    {kArmCommandTopic, "shoal::ArmCommand", Profile::kRunControl, "drone/<id>",
+     "supervisor -> drone i", "on decision",
+     "a drone that (re)joins receives the current arm decision"},
 }};
 
 /// The topic table as aligned text, one topic per line (for --list-topics).
@@ -226,6 +240,7 @@ SHOAL_DDS_TOPIC_TRAITS(shoal_DroneTelemetry, kDroneTelemetryTopic);
 SHOAL_DDS_TOPIC_TRAITS(shoal_DroneStatus, kDroneStatusTopic);
 SHOAL_DDS_TOPIC_TRAITS(shoal_PlantStatus, kPlantStatusTopic);
 SHOAL_DDS_TOPIC_TRAITS(shoal_RunControl, kRunControlTopic);
+SHOAL_DDS_TOPIC_TRAITS(shoal_ArmCommand, kArmCommandTopic);
 
 #undef SHOAL_DDS_TOPIC_TRAITS
 

@@ -21,6 +21,8 @@
 #include <utility>
 #include <vector>
 
+#include "control/formation.hpp"
+
 // Loading is done in two passes over one tree:
 //   1. Parse: walk the YAML tree, reject unknown/duplicate keys and values of
 //      the wrong type or shape, and fill the Scenario. Every field read is
@@ -557,6 +559,22 @@ void ParseRoot(Reader& r, const Node& root, Scenario& s) {
                             : NeighbourPrediction::kHold;
                   }},
                  {"max_observation_age_s", r.Into(s.onboard.max_observation_age_s)}});
+        }},
+       {"faults",
+        [&](const Node& v, const std::string& p) {
+          FaultSpec& f = s.faults;
+          r.Map(v, p,
+                {{"stale_after_periods", r.Into(f.stale_after_periods)},
+                 {"leader_successors",
+                  [&](const Node& x, const std::string& q) { f.leader_successors = r.IntList(x, q); }},
+                 {"on_supervisor_loss",
+                  [&](const Node& x, const std::string& q) {
+                    f.on_supervisor_loss = r.Choice(x, q, {"continue", "hold"}) == 0
+                                               ? FaultSpec::SupervisorLoss::kContinue
+                                               : FaultSpec::SupervisorLoss::kHold;
+                  }},
+                 {"rearm", r.Into(f.rearm)},
+                 {"rearm_fresh_s", r.Into(f.rearm_fresh_s)}});
         }}});
   r.Require("", "name");
   r.Require("", "vehicles");
@@ -710,6 +728,22 @@ void ValidateGraph(const Checker& c, const Scenario& s) {
   }
 }
 
+void ValidateFaults(const Checker& c, const Scenario& s) {
+  const FaultSpec& f = s.faults;
+  c.InRange(f.stale_after_periods, "faults.stale_after_periods", 1.0, 1000.0);
+  c.InRange(f.rearm_fresh_s, "faults.rearm_fresh_s", 0.0, 60.0);
+  std::set<int> ids, seen;
+  for (const VehicleSpec& v : s.vehicles) ids.insert(v.id);
+  const int leader = s.LeaderId();
+  for (std::size_t k = 0; k < f.leader_successors.size(); ++k) {
+    const int id = f.leader_successors[k];
+    const std::string pk = Index("faults.leader_successors", k);
+    if (!ids.count(id)) c.Fail(pk, "unknown vehicle id " + std::to_string(id));
+    if (id == leader) c.Fail(pk, "vehicle " + std::to_string(id) + " is the leader itself");
+    if (!seen.insert(id).second) c.Fail(pk, "vehicle " + std::to_string(id) + " listed twice");
+  }
+}
+
 void ValidateReference(const Checker& c, const ReferenceSpec& ref) {
   if (ref.waypoints.size() < 2) {
     c.Fail("reference.waypoints",
@@ -843,6 +877,7 @@ void Validate(const Reader& r, const Scenario& s) {
   c.Positive(s.vehicle.tau_max, "vehicle.tau_max");
   ValidateVehicles(c, r, s);
   ValidateGraph(c, s);
+  ValidateFaults(c, s);
   ValidateReference(c, s.reference);
   ValidateController(c, s.controller);
   ValidateGeometry(c, s);
@@ -870,6 +905,30 @@ const VehicleSpec& Scenario::Vehicle(int id) const {
     throw std::out_of_range("scenario '" + name + "' has no vehicle with id " + std::to_string(id));
   }
   return *it;
+}
+
+std::vector<int> CutOffFromReference(const Scenario& s, const std::vector<int>& lost) {
+  auto is_lost = [&](int id) { return std::find(lost.begin(), lost.end(), id) != lost.end(); };
+  const int active = ActiveLeader(s.LeaderId(), s.faults.leader_successors, lost);
+  // Information flows j -> i when i senses j: a live vehicle reaches the
+  // reference if it senses it or senses a live vehicle that does (fixed point).
+  std::set<int> reached;
+  if (active != 0) reached.insert(active);
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (const auto& [i, js] : s.graph.senses) {
+      if (reached.count(i) || is_lost(i)) continue;
+      if (std::any_of(js.begin(), js.end(),
+                      [&](int j) { return reached.count(j) != 0 && !is_lost(j); })) {
+        reached.insert(i);
+        grew = true;
+      }
+    }
+  }
+  std::vector<int> cut_off;
+  for (const VehicleSpec& v : s.vehicles)
+    if (!is_lost(v.id) && !reached.count(v.id)) cut_off.push_back(v.id);
+  return cut_off;
 }
 
 int Scenario::LeaderId() const {

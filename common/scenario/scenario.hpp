@@ -101,6 +101,28 @@ struct OnboardSpec {
   double max_observation_age_s = 1.0;  ///< older observations are not used
 };
 
+/// What the swarm does when a process dies or its data goes bad (README,
+/// "Faults and failsafes"). Detection itself is DDS liveliness, a process
+/// option (--liveliness-lease-ms): it must be fixed before a run is known.
+struct FaultSpec {
+  /// A drone whose own-state data is older than this many control periods
+  /// commands zero thrust and reports STALE until fresh data returns.
+  double stale_after_periods = 3.0;
+  /// Who takes over the reference, in order, when the leader is lost.
+  std::vector<int> leader_successors;
+  enum class SupervisorLoss {
+    kContinue,  ///< the mission goes on; a new supervisor may attach and record
+    kHold,      ///< the leader holds the reference where it is until a supervisor is back
+  };
+  SupervisorLoss on_supervisor_loss = SupervisorLoss::kContinue;
+  /// Whether the supervisor arms a drone that rejoined a run in progress once
+  /// it reports fresh data (true), or leaves it disarmed (false).
+  bool rearm = true;
+  /// Fresh measurements a rejoining drone needs, in run seconds, before it
+  /// reports itself ready to be armed.
+  double rearm_fresh_s = 0.5;
+};
+
 struct DisturbanceSpec {
   bool paper_eq33 = true;              ///< f_i and w_i of eq. 33
   Vector2d current = Vector2d::Zero(); ///< constant current, NED (m/s)
@@ -128,6 +150,7 @@ struct Scenario {
   SensorSpec sensors;
   ChannelSpec channel;
   OnboardSpec onboard;
+  FaultSpec faults;
 
   const VehicleSpec& Vehicle(int id) const;  ///< throws std::out_of_range for an unknown id
   int LeaderId() const;
@@ -136,6 +159,11 @@ struct Scenario {
   double ControlPeriod() const { return 1.0 / rates.control_hz; }
   std::uint64_t Steps() const;               ///< control steps in duration_s
 };
+
+/// The vehicles not in `lost` that can no longer reach the reference once the
+/// vehicles in `lost` are gone (their links cut) and the active leader (see
+/// ActiveLeader) senses it; ascending. Every live vehicle when no leader is left.
+std::vector<int> CutOffFromReference(const Scenario& s, const std::vector<int>& lost);
 
 /// Loads and validates a scenario file. Throws ScenarioError naming the file,
 /// the line and the field for: a missing file, YAML syntax errors, unknown

@@ -1,9 +1,12 @@
 #include "sim/world.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <sstream>
+
+#include "control/formation.hpp"
 
 namespace shoal {
 namespace {
@@ -67,8 +70,10 @@ World::World(const Scenario& s)
       acoustic_links_[i].emplace_back(s.channel.acoustic.link,
                                       channel::LinkSeed(s.seed, kAcoustic, id, truth_[j].id));
     }
-    own_latest_.push_back({truth_[i].state.eta[2], truth_[i].state.nu});
+    own_latest_.push_back({truth_[i].state.eta[2], truth_[i].state.nu, 0.0});
   }
+  lost_.assign(n, false);
+  active_leader_ = s.LeaderId();
   camera_queue_.resize(n);
   own_queue_.resize(n);
   inbox_.resize(n);
@@ -126,9 +131,10 @@ void World::Measure(int i, Measurement& m) {
   // Own-state sensors: the sample of now goes through its link; the drone
   // gets the newest one delivered by now (held when late or lost).
   if (const auto at = own_links_[i].Offer(t)) {
-    own_queue_[i].push_back({*at, seq_++, OwnSample{me.eta[2], me.nu}});
+    own_queue_[i].push_back({*at, seq_++, OwnSample{me.eta[2], me.nu, t}});
   }
   TakeDue(own_queue_[i], t, [&](const OwnSample& o) { own_latest_[i] = o; });
+  m.own_stamp_s = own_latest_[i].taken_s;
   m.psi = own_latest_[i].psi;
   m.nu = own_latest_[i].nu;
 
@@ -210,7 +216,11 @@ void World::Measure(int i, Measurement& m) {
     }
   }
 
-  if (has_fix_[i]) {
+  for (size_t j = 0; j < lost_ids_.size() && m.n_lost < kMaxLost; ++j) m.lost[m.n_lost++] = lost_ids_[j];
+  // The positioning fix and the reference go to the vehicle that leads: the
+  // leader, or after its loss its successor (Assumption 2 moves with the role).
+  const bool leads = truth_[i].id == active_leader_ && !lost_[i];
+  if (leads || (has_fix_[i] && active_leader_ == s_.LeaderId())) {
     m.has_fix = true;
     m.eta = me.eta;
     m.has_reference = true;
@@ -220,6 +230,16 @@ void World::Measure(int i, Measurement& m) {
   TakeDue(inbox_[i], t, [&](const AcousticMessage& a) {
     if (m.n_acoustic < kMaxAcoustic) m.acoustic[m.n_acoustic++] = a;  // the modem's buffer
   });
+}
+
+void World::SetLost(int i, bool lost) {
+  if (lost_[i] == lost) return;
+  lost_[i] = lost;
+  lost_ids_.clear();
+  for (size_t k = 0; k < truth_.size(); ++k)
+    if (lost_[k]) lost_ids_.push_back(truth_[k].id);
+  std::sort(lost_ids_.begin(), lost_ids_.end());
+  active_leader_ = ActiveLeader(s_.LeaderId(), s_.faults.leader_successors, lost_ids_);
 }
 
 bool World::SetCommand(int i, const Vector3d& tau) {

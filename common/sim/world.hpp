@@ -51,6 +51,15 @@ class World {
   /// Call once per vehicle per step, in index order.
   void Measure(int index, Measurement& out);
 
+  /// Marks vehicle `index` lost (its process is gone) or back. Every
+  /// measurement then lists the lost vehicles (the acoustic network's
+  /// roster), and when the leader is lost its first live successor
+  /// (faults.leader_successors) receives the fix and the reference.
+  void SetLost(int index, bool lost);
+  bool lost(int index) const { return lost_[index]; }
+  /// Id of the vehicle leading now; 0 when the leader and every successor are lost.
+  int active_leader() const { return active_leader_; }
+
   /// Latest command of a vehicle (zero-order hold until the next one). A
   /// non-finite command is treated as zero thrust (returns false).
   bool SetCommand(int index, const Vector3d& tau_cmd);
@@ -84,6 +93,7 @@ class World {
   struct OwnSample {
     double psi = 0.0;
     Vector3d nu = Vector3d::Zero();
+    double taken_s = 0.0;  // when the sensors took it (run clock)
   };
   Scenario s_;
   VehicleModel model_;
@@ -91,6 +101,9 @@ class World {
   std::vector<VehicleTruth> truth_;
   std::vector<std::vector<int>> senses_idx_;
   std::vector<bool> has_fix_;
+  std::vector<bool> lost_;
+  std::vector<int> lost_ids_;  // ascending
+  int active_leader_ = 0;
   // Channels (common/channel): one link per observer and neighbour, per
   // drone's own-state sensors, per acoustic sender and receiver; what is on
   // its way waits in a per-receiver queue.

@@ -272,14 +272,20 @@ shoal::Measurement FullDomainMeasurement(std::uint64_t step, double period_s) {
   for (int k = 0; k < m.n_acoustic; ++k) {
     m.acoustic[static_cast<std::size_t>(k)] = {1, m.t_s - 0.5 - k * 0.01, 0.6 + 0.05 * k};
   }
+  m.own_stamp_s = m.t_s;
+  m.n_lost = shoal::kMaxLost;
+  for (int k = 0; k < m.n_lost; ++k) m.lost[static_cast<std::size_t>(k)] = 100 + k;
   return m;
 }
 
 void CheckDomainMeasurement(const shoal::Measurement& a, const shoal::Measurement& b) {
   CHECK(a.step == b.step);
   CHECK_SAME(a.t_s, b.t_s);
+  CHECK_SAME(a.own_stamp_s, b.own_stamp_s);
   CHECK_SAME(a.psi, b.psi);
   for (int i = 0; i < 3; ++i) CHECK_SAME(a.nu[i], b.nu[i]);
+  REQUIRE(a.n_lost == b.n_lost);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(a.n_lost); ++k) CHECK(a.lost[k] == b.lost[k]);
   REQUIRE(a.n_neighbours == b.n_neighbours);
   for (std::size_t k = 0; k < static_cast<std::size_t>(a.n_neighbours); ++k) {
     const auto& x = a.neighbours[k];
@@ -890,6 +896,21 @@ TEST_CASE("QoS profiles set what qos.hpp documents", "[qos]") {
   CHECK(reliability(dds::LockstepStreamQos()) == DDS_RELIABILITY_RELIABLE);
   CHECK(history(dds::LockstepStreamQos()) == HK{DDS_HISTORY_KEEP_LAST, 8});
   CHECK(durability(dds::LockstepStreamQos()) == DDS_DURABILITY_VOLATILE);
+  auto lease_of = [](const dds::Qos& q) {
+    dds_liveliness_kind_t kind{};
+    dds_duration_t lease = 0;
+    REQUIRE(dds_qget_liveliness(q.get(), &kind, &lease));
+    CHECK(kind == DDS_LIVELINESS_AUTOMATIC);
+    return lease;
+  };
+  // A dead plant or drone is seen within the lease on the per-step streams,
+  // a dead supervisor on the run control.
+  CHECK(lease_of(dds::LockstepStreamQos()) == DDS_MSECS(500));
+  CHECK(lease_of(dds::MakeQos(dds::Profile::kLockstepStream, {DDS_MSECS(200), 16})) ==
+        DDS_MSECS(200));
+  CHECK(lease_of(dds::RunControlQos()) == DDS_MSECS(500));
+  CHECK(lease_of(dds::MakeQos(dds::Profile::kRunControl, {DDS_MSECS(300), 16})) ==
+        DDS_MSECS(300));
 
   CHECK(reliability(dds::CommandQos()) == DDS_RELIABILITY_RELIABLE);
 
@@ -914,6 +935,8 @@ TEST_CASE("QoS profiles set what qos.hpp documents", "[qos]") {
   CHECK(history(dds::MakeQos(dds::Profile::kRecording, {DDS_MSECS(500), 64})) ==
         HK{DDS_HISTORY_KEEP_LAST, 64});
   CHECK(reliability(dds::RecordingQos()) == DDS_RELIABILITY_RELIABLE);
+  // A supervisor attaching to a run in progress gets the writers' histories.
+  CHECK(durability(dds::RecordingQos()) == DDS_DURABILITY_TRANSIENT_LOCAL);
 
   CHECK_THROWS_AS(dds::StatusQos(0), std::invalid_argument);
   CHECK_THROWS_AS(dds::RecordingQos(0), std::invalid_argument);
@@ -943,6 +966,7 @@ TEST_CASE("The topic table lists every IDL type once, consistent with TopicTrait
   STATIC_REQUIRE(dds::TopicTraits<shoal_Measurement>::kProfile == dds::Profile::kLockstepStream);
   STATIC_REQUIRE(dds::TopicTraits<shoal_RunControl>::kProfile == dds::Profile::kRunControl);
   STATIC_REQUIRE(dds::TopicTraits<shoal_DroneStatus>::kProfile == dds::Profile::kStatus);
+  STATIC_REQUIRE(dds::TopicTraits<shoal_ArmCommand>::kProfile == dds::Profile::kRunControl);
   CHECK(std::string_view(dds::TopicTraits<shoal_GroundTruth>::kDescriptor->m_typename) ==
         "shoal::GroundTruth");
   CHECK(dds::FindTopic("shoal/ThrustCommand")->type == "shoal::ThrustCommand");
@@ -1050,10 +1074,10 @@ TEST_CASE("Measurement adapters: domain -> IDL -> domain is exact", "[adapters]"
   CHECK(back.t_s == 123.45);
 
   // Bad times and counts are reported, never undefined.
-  odd.t_s = std::numeric_limits<double>::infinity();
+  odd.own_stamp_s = std::numeric_limits<double>::infinity();
   CHECK(dds::ToIdl(odd, 3, 77, *idl) == dds::ConvertStatus::kBadTime);
   CHECK(idl->stamp_ns == 0);
-  odd.t_s = 1.0;
+  odd.own_stamp_s = 1.0;
   odd.n_neighbours = 33;
   CHECK(dds::ToIdl(odd, 3, 77, *idl) == dds::ConvertStatus::kTooManyElements);
   CHECK(idl->neighbours._length == 32);

@@ -12,6 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "control/onboard_controller.hpp"
+#include "scenario/onboard_config.hpp"
+
 namespace shoal {
 namespace {
 
@@ -602,5 +605,150 @@ TEST_CASE("channel and onboard sections: read, and bad values named", "[scenario
       {kBase + "onboard: {max_observation_age_s: 0}\n", 7, "onboard.max_observation_age_s",
        "must be > 0"},
   });
+}
+
+namespace {
+
+// The paper's graph: 1 leads, 2 and 3 sense the leader and each other (4
+// lines: text appended to it starts on line 5).
+const std::string kPaper =
+    "name: paper\n"                                                        // 1
+    "vehicles: [{id: 1, leader: true}, {id: 2}, {id: 3}]\n"                // 2
+    "graph: {reference: [1], senses: {2: [1, 3], 3: [1, 2]}}\n"            // 3
+    "reference: {waypoints: [[0, 6], [0, 12]], speed_mps: 0.3, corner_radius_m: 1}\n";  // 4
+
+}  // namespace
+
+TEST_CASE("faults section: read, and the defaults without it", "[scenario][faults]") {
+  const Scenario s = ParseScenario(kPaper +
+                                       "faults:\n"
+                                       "  stale_after_periods: 5.5\n"
+                                       "  leader_successors: [3, 2]\n"
+                                       "  on_supervisor_loss: hold\n"
+                                       "  rearm: false\n"
+                                       "  rearm_fresh_s: 2.5\n",
+                                   kOrigin);
+  CHECK(s.faults.stale_after_periods == 5.5);
+  CHECK(s.faults.leader_successors == std::vector<int>{3, 2});
+  CHECK(s.faults.on_supervisor_loss == FaultSpec::SupervisorLoss::kHold);
+  CHECK_FALSE(s.faults.rearm);
+  CHECK(s.faults.rearm_fresh_s == 2.5);
+
+  const Scenario c = ParseScenario(kPaper + "faults: {on_supervisor_loss: continue}\n", kOrigin);
+  CHECK(c.faults.on_supervisor_loss == FaultSpec::SupervisorLoss::kContinue);
+
+  const Scenario d = ParseScenario(kPaper, kOrigin);
+  CHECK(d.faults.stale_after_periods == 3.0);
+  CHECK(d.faults.leader_successors.empty());
+  CHECK(d.faults.on_supervisor_loss == FaultSpec::SupervisorLoss::kContinue);
+  CHECK(d.faults.rearm);
+  CHECK(d.faults.rearm_fresh_s == 0.5);
+  const Scenario e = ParseScenario(kPaper + "faults: {}\n", kOrigin);
+  CHECK(e.faults.stale_after_periods == 3.0);
+  CHECK(e.faults.rearm);
+
+  // The ends of the ranges are allowed.
+  CHECK_NOTHROW(ParseScenario(kPaper + "faults: {stale_after_periods: 1, rearm_fresh_s: 0}\n",
+                              kOrigin));
+  CHECK_NOTHROW(ParseScenario(
+      kPaper + "faults: {stale_after_periods: 1000, rearm_fresh_s: 60}\n", kOrigin));
+}
+
+TEST_CASE("faults section: bad values are named with their line", "[scenario][faults]") {
+  CheckRejected({
+      {kPaper + "faults: {leader_successors: [9]}\n", 5, "faults.leader_successors[0]",
+       "unknown vehicle id 9"},
+      {kPaper + "faults: {leader_successors: [2, 1]}\n", 5, "faults.leader_successors[1]",
+       "vehicle 1 is the leader itself"},
+      {kPaper + "faults:\n  leader_successors:\n    - 3\n    - 2\n    - 3\n", 9,
+       "faults.leader_successors[2]", "vehicle 3 listed twice"},
+      {kPaper + "faults: {leader_successors: 2}\n", 5, "faults.leader_successors",
+       "expected a list, got '2'"},
+      {kPaper + "faults: {leader_successors: [two]}\n", 5, "faults.leader_successors[0]",
+       "expected an integer, got 'two'"},
+      {kPaper + "faults: {stale_after_periods: 0.5}\n", 5, "faults.stale_after_periods",
+       "must be in [1, 1000], got 0.5"},
+      {kPaper + "faults:\n  rearm: true\n  stale_after_periods: 1000.5\n", 7,
+       "faults.stale_after_periods", "must be in [1, 1000], got 1000.5"},
+      {kPaper + "faults: {stale_after_periods: .nan}\n", 5, "faults.stale_after_periods",
+       "expected a finite number"},
+      {kPaper + "faults: {rearm_fresh_s: -0.1}\n", 5, "faults.rearm_fresh_s",
+       "must be in [0, 60], got -0.1"},
+      {kPaper + "faults:\n  rearm: false\n  rearm_fresh_s: 61\n", 7, "faults.rearm_fresh_s",
+       "must be in [0, 60], got 61"},
+      {kPaper + "faults: {on_supervisor_loss: abort}\n", 5, "faults.on_supervisor_loss",
+       "expected one of continue | hold, got 'abort'"},
+      {kPaper + "faults: {rearm: 1}\n", 5, "faults.rearm", "expected true or false, got '1'"},
+      {kPaper + "faults: {stale_after: 3}\n", 5, "faults.stale_after", "unknown key 'stale_after'"},
+      {kPaper + "faults: hold\n", 5, "faults", "expected a mapping, got 'hold'"},
+  });
+}
+
+TEST_CASE("CutOffFromReference: who loses the reference with the lost vehicles",
+          "[scenario][faults]") {
+  const Scenario paper = ParseScenario(kPaper, kOrigin);
+  const Scenario paper_succ = ParseScenario(kPaper + "faults: {leader_successors: [2]}\n", kOrigin);
+  using Ids = std::vector<int>;
+
+  // Nobody lost: everyone reaches the reference.
+  CHECK(CutOffFromReference(paper, {}).empty());
+  CHECK(CutOffFromReference(paper, {3}).empty());  // 2 still senses 1
+  // The leader lost: 2 takes over and 3 senses 2.
+  CHECK(CutOffFromReference(paper_succ, {1}) == Ids{});
+  // Without a successor nobody senses the reference any more.
+  CHECK(CutOffFromReference(paper, {1}) == Ids{2, 3});
+  // The leader and its only successor lost: every live vehicle.
+  CHECK(CutOffFromReference(paper_succ, {1, 2}) == Ids{3});
+  CHECK(CutOffFromReference(paper_succ, {2, 1}) == Ids{3});
+
+  // A chain 1 <- 2 <- 3: 3 senses only 2.
+  const std::string chain_text =
+      "name: chain\n"
+      "vehicles: [{id: 1, leader: true}, {id: 2}, {id: 3}]\n"
+      "graph: {reference: [1], senses: {2: [1], 3: [2]}}\n"
+      "reference: {waypoints: [[0, 0], [10, 0]]}\n";
+  const Scenario chain = ParseScenario(chain_text, kOrigin);
+  CHECK(CutOffFromReference(chain, {2}) == Ids{3});
+  CHECK(CutOffFromReference(chain, {3}).empty());
+  // 3 takes over after 1: information flows j -> i when i senses j, and 2
+  // senses only the lost leader, so 3 leading does not help 2.
+  const Scenario chain_3 =
+      ParseScenario(chain_text + "faults: {leader_successors: [3]}\n", kOrigin);
+  CHECK(CutOffFromReference(chain_3, {1}) == Ids{2});
+  const Scenario chain_2 =
+      ParseScenario(chain_text + "faults: {leader_successors: [2]}\n", kOrigin);
+  CHECK(CutOffFromReference(chain_2, {1}).empty());
+}
+
+TEST_CASE("MakeOnboardConfig passes the faults section on", "[scenario][faults]") {
+  const Scenario s = ParseScenario(kPaper +
+                                       "rates: {control_hz: 50, camera_hz: 10, "
+                                       "integration_step_s: 0.002}\n"
+                                       "faults: {stale_after_periods: 4, leader_successors: [3]}\n",
+                                   kOrigin);
+  const OnboardConfig leader = MakeOnboardConfig(s, 1);
+  const OnboardConfig two = MakeOnboardConfig(s, 2);
+  const OnboardConfig three = MakeOnboardConfig(s, 3);
+  for (const OnboardConfig* c : {&leader, &two, &three}) {
+    INFO("drone " << c->id);
+    CHECK(c->stale_after_s == Approx(4 * 0.02).epsilon(1e-12));
+    CHECK(c->successors == std::vector<int>{3});
+    CHECK(c->leader_id == 1);
+    CHECK_NOTHROW(OnboardController(*c));
+  }
+  // The successor gets the mission plan, like the leader; a plain follower not.
+  CHECK(three.waypoints == s.reference.waypoints);
+  CHECK(three.speed_mps == 0.3);
+  CHECK(three.corner_radius_m == 1.0);
+  CHECK_FALSE(three.leader);
+  CHECK_FALSE(three.senses_reference);
+  CHECK(leader.waypoints == s.reference.waypoints);
+  CHECK(two.waypoints.empty());
+
+  // The default: three control periods.
+  const OnboardConfig d = MakeOnboardConfig(ParseScenario(kPaper, kOrigin), 2);
+  CHECK(d.stale_after_s == Approx(3 * 0.01).epsilon(1e-12));
+  CHECK(d.successors.empty());
+  CHECK(d.waypoints.empty());
 }
 }  // namespace shoal

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include "scenario/scenario.hpp"
 #include "sim/world.hpp"
@@ -234,4 +236,148 @@ TEST_CASE("camera loss: seeded, reproducible, at the configured rate", "[world][
   // exact statistics are tested in channel_test).
   CHECK(a.size() > 480);
   CHECK(a.size() < 640);
+}
+
+namespace {
+
+// Ids out of index order, so "ascending" differs from the order of the list.
+Scenario Faults(const std::string& faults_yaml) {
+  return ParseScenario(R"(
+name: faults-test
+duration_s: 10
+vehicles:
+  - {id: 1, leader: true, initial: [0, 0, 0], offset: [0, 0]}
+  - {id: 7, initial: [0, 10, 0.3], offset: [0, 10]}
+  - {id: 4, initial: [-10, 0, -0.2], offset: [-10, 0]}
+graph:
+  reference: [1]
+  senses: {7: [1, 4], 4: [1, 7]}
+reference: {waypoints: [[0, 0], [50, 0]], speed_mps: 0.2}
+)" + faults_yaml,
+                       "faults-test.yaml");
+}
+
+/// Measures every vehicle at the current step.
+std::vector<Measurement> MeasureAll(World& w) {
+  std::vector<Measurement> ms(static_cast<size_t>(w.size()));
+  for (int i = 0; i < w.size(); ++i) w.Measure(i, ms[static_cast<size_t>(i)]);
+  return ms;
+}
+
+std::vector<int> LostIds(const Measurement& m) {
+  return std::vector<int>(m.lost.begin(), m.lost.begin() + m.n_lost);
+}
+
+}  // namespace
+
+TEST_CASE("lost vehicles: listed ascending in every measurement, and restored", "[world][faults]") {
+  World w(Faults(""));
+  const int i1 = w.IndexOf(1), i7 = w.IndexOf(7), i4 = w.IndexOf(4);
+  REQUIRE(i7 < i4);
+  CHECK(w.active_leader() == 1);
+  for (const Measurement& m : MeasureAll(w)) CHECK(m.n_lost == 0);
+
+  w.SetLost(i7, true);
+  w.SetLost(i4, true);
+  CHECK(w.lost(i7));
+  CHECK(w.lost(i4));
+  CHECK_FALSE(w.lost(i1));
+  CHECK(w.active_leader() == 1);  // the leader is still there
+  w.Advance();
+  for (const Measurement& m : MeasureAll(w)) CHECK(LostIds(m) == std::vector<int>{4, 7});
+  w.SetLost(i7, true);  // twice: no duplicate
+  CHECK(LostIds(MeasureAll(w)[static_cast<size_t>(i1)]) == std::vector<int>{4, 7});
+
+  w.SetLost(i7, false);
+  CHECK_FALSE(w.lost(i7));
+  w.Advance();
+  for (const Measurement& m : MeasureAll(w)) CHECK(LostIds(m) == std::vector<int>{4});
+  w.SetLost(i4, false);
+  w.Advance();
+  for (const Measurement& m : MeasureAll(w)) CHECK(m.n_lost == 0);
+}
+
+TEST_CASE("the leader lost: its first live successor gets the fix and the reference",
+          "[world][faults]") {
+  World w(Faults("faults: {leader_successors: [4, 7]}\n"));
+  const int i1 = w.IndexOf(1), i7 = w.IndexOf(7), i4 = w.IndexOf(4);
+  for (int k = 0; k < 50; ++k) w.Advance();  // t = 0.5 s: the reference has moved on
+
+  auto ms = MeasureAll(w);
+  CHECK(ms[i1].has_fix);
+  CHECK_FALSE(ms[i4].has_fix);
+  CHECK_FALSE(ms[i4].has_reference);
+  CHECK_FALSE(ms[i7].has_fix);
+
+  w.SetLost(i1, true);
+  CHECK(w.active_leader() == 4);
+  w.Advance();
+  ms = MeasureAll(w);
+  const double t = w.time();
+  CHECK_FALSE(ms[i1].has_fix);  // the old leader's process is gone
+  CHECK_FALSE(ms[i1].has_reference);
+  REQUIRE(ms[i4].has_fix);
+  REQUIRE(ms[i4].has_reference);
+  CHECK(ms[i4].eta == w.truth()[i4].state.eta);
+  CHECK(ms[i4].reference.p_n.isApprox(w.reference().At(t).p_n));
+  CHECK(ms[i4].reference.p_n.isApprox(Vector2d(0.2 * t, 0.0)));
+  CHECK(ms[i4].reference.v_n.isApprox(Vector2d(0.2, 0.0)));
+  CHECK(LostIds(ms[i4]) == std::vector<int>{1});
+  CHECK_FALSE(ms[i7].has_fix);  // the second successor waits its turn
+  CHECK_FALSE(ms[i7].has_reference);
+
+  w.SetLost(i4, true);  // and the first successor too
+  CHECK(w.active_leader() == 7);
+  w.Advance();
+  ms = MeasureAll(w);
+  CHECK_FALSE(ms[i1].has_fix);
+  CHECK_FALSE(ms[i4].has_fix);
+  CHECK(ms[i7].has_fix);
+  CHECK(ms[i7].has_reference);
+  CHECK(ms[i7].eta == w.truth()[i7].state.eta);
+  CHECK(LostIds(ms[i7]) == std::vector<int>{1, 4});
+
+  w.SetLost(i1, false);  // the leader back: it leads again
+  CHECK(w.active_leader() == 1);
+  w.Advance();
+  ms = MeasureAll(w);
+  CHECK(ms[i1].has_fix);
+  CHECK(ms[i1].has_reference);
+  CHECK_FALSE(ms[i7].has_fix);
+  CHECK_FALSE(ms[i7].has_reference);
+  CHECK(LostIds(ms[i1]) == std::vector<int>{4});
+}
+
+TEST_CASE("the leader lost without a successor: nobody has the reference", "[world][faults]") {
+  World w(Faults(""));
+  w.SetLost(w.IndexOf(1), true);
+  CHECK(w.active_leader() == 0);
+  for (const Measurement& m : MeasureAll(w)) {
+    CHECK_FALSE(m.has_fix);
+    CHECK_FALSE(m.has_reference);
+    CHECK(LostIds(m) == std::vector<int>{1});
+  }
+  w.SetLost(w.IndexOf(1), false);
+  CHECK(w.active_leader() == 1);
+  Measurement m;
+  w.Measure(w.IndexOf(1), m);
+  CHECK(m.has_fix);
+}
+
+TEST_CASE("own_stamp_s: now with transparent links, the time taken when delayed",
+          "[world][faults][channel]") {
+  World fresh(WithChannel("")), late(WithChannel("channel: {own_state: {delay_s: 0.05}}\n"));
+  Measurement a, b;
+  for (int k = 0; k < 30; ++k) {
+    for (int i = 0; i < fresh.size(); ++i) {
+      fresh.Measure(i, a);
+      late.Measure(i, b);
+      INFO("step " << k << " vehicle " << i);
+      CHECK(a.own_stamp_s == a.t_s);
+      // 50 ms = 5 steps late; before the first sample arrives, the initial one (t = 0).
+      CHECK(b.own_stamp_s == Approx(k >= 5 ? b.t_s - 0.05 : 0.0).margin(1e-9));
+    }
+    fresh.Advance();
+    late.Advance();
+  }
 }

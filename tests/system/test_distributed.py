@@ -152,10 +152,12 @@ class Isolation(ShoalTestCase):
         for i in range(1, VEHICLES + 1):
             readers = [e for e in by[f"shoal-drone/{i}"] if e["kind"] == "reader"]
             topics = sorted(e["topic"] for e in readers)
-            # What a drone can receive: its own Measurement and the run control.
-            self.assertEqual(topics, ["shoal/Measurement", "shoal/RunControl"], readers)
+            # What a drone can receive: its own Measurement and arm decision,
+            # and the run control.
+            self.assertEqual(topics, ["shoal/ArmCommand", "shoal/Measurement", "shoal/RunControl"],
+                             readers)
             for e in readers:
-                if e["topic"] == "shoal/Measurement":
+                if e["topic"] != "shoal/RunControl":
                     self.assertEqual(e["partitions"], [f"drone/{i}"])
             # Everything it sends goes in its own partition.
             for e in by[f"shoal-drone/{i}"]:
