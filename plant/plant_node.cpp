@@ -273,9 +273,9 @@ void PlantNode::TakeInputs(std::uint64_t step) {
         if (info.instance_state != DDS_ALIVE_INSTANCE_STATE) {
           const int idx = world_->IndexOf(c.drone_id);
           if (idx >= 0 && !drones_[idx].lost) {
-            MarkLost(drones_[idx], info.instance_state == DDS_NOT_ALIVE_DISPOSED_INSTANCE_STATE
-                                       ? "its command writer disposed its instance"
-                                       : "its command writer lost liveliness (process gone?)");
+            // Cyclone disposes the instances of a writer that lost its
+            // liveliness (autodispose), or leaves them without writers.
+            MarkLost(drones_[idx], "its command writer lost liveliness (process gone?)");
           }
         }
         continue;

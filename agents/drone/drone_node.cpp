@@ -232,25 +232,29 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
     }
     return false;
   }
+  if (!started_) {
+    // The plant writes only after START: the START sample is still in flight.
+    started_ = armed_ = true;
+    spdlog::info("run {:#x}: first measurement before START, running", run_id_);
+    PublishStatus(shoal_DRONE_RUNNING, "running");
+  }
   ++measurements_;
-  last_step_ = wire.step;
   const dds::ConvertStatus cs = dds::FromIdl(wire, control_period_s_, m_);
   std::optional<dds::Reject> why;
   if (cs == dds::ConvertStatus::kTooManyElements) why = dds::Reject::kOversized;
   if (cs == dds::ConvertStatus::kBadTime) why = dds::Reject::kNonFinite;
   if (!why) why = dds::CheckMeasurement(m_);
-  const bool usable = !why.has_value();
-  if (!usable) NoteReject(*why, wire.step);
-
-  if (usable) {
-    ctrl_->Step(m_, out_);
-  } else {
-    out_ = OnboardOutput{};  // never reaches the controller: zero thrust
-    out_.mode = kModeInvalidInput;
-    out_.formation_scale = 1.0;
+  if (why) {
+    // Never reaches the controller, and is not answered: a malformed sample
+    // is no step (in lockstep the plant counts a miss if no good one came).
+    NoteReject(*why, wire.step);
+    --measurements_;
+    return false;
   }
+  last_step_ = wire.step;
+  ctrl_->Step(m_, out_);
   const bool stale = (out_.mode & kModeStale) != 0;
-  const bool fresh = usable && !stale;
+  const bool fresh = !stale;
 
   // Flight state: a fresh sample ends STALE and a plant stall's FAILSAFE; a
   // disarmed drone counts how long its data has been fresh.
@@ -381,11 +385,14 @@ void DroneNode::Watch() {
       }
     }
   }
-  // Realtime: no measurement for the stale limit (its wall-clock length) is
-  // stale data too. In lockstep the run clock stops while the plant waits,
-  // so data cannot age in run time; the plant's loss detection covers it.
+  // Realtime: silence is stale data too. The silence limit is the stale
+  // limit at real time (rate 1) whatever the rate: a plant running faster
+  // than real time that is a few ms late has not left a vehicle without data
+  // longer than a real one would be. In lockstep the run clock stops while
+  // the plant waits, so data cannot age in run time (the own-state stamp
+  // still can, through its channel; the plant's loss detection covers the rest).
   if (realtime_ && armed_ && state_ == shoal_DRONE_RUNNING && last_measurement_ns_ > 0) {
-    const double limit_s = faults_.stale_after_periods * control_period_s_ / rate_factor_;
+    const double limit_s = faults_.stale_after_periods * control_period_s_ / std::min(rate_factor_, 1.0);
     const double age_s = static_cast<double>(WallNs() - last_measurement_ns_) * 1e-9;
     if (age_s > limit_s) {
       CommandZero();
@@ -405,7 +412,7 @@ int DroneNode::Run() {
   while (!done_ && !stop_) {
     // While flying, wake at least once per control period (wall clock in
     // realtime) to notice stale data and dead peers in time.
-    const double period_wall_s = realtime_ ? control_period_s_ / rate_factor_ : 0.05;
+    const double period_wall_s = realtime_ ? control_period_s_ / std::min(rate_factor_, 1.0) : 0.05;
     const auto wait = InRun() ? std::chrono::duration<double>(std::min(period_wall_s, 0.05))
                               : std::chrono::duration<double>(0.5);
     const std::int32_t n =

@@ -138,8 +138,10 @@ void SupervisorNode::TakeStatus() {
       const shoal_DroneStatus& s = ds[i];
       const dds_sample_info_t& info = ds.info(i);
       if (!info.valid_data) {
-        if (info.instance_state == DDS_NOT_ALIVE_NO_WRITERS_INSTANCE_STATE &&
-            index_of_.count(s.drone_id) && drone_state_[s.drone_id] != shoal_DRONE_DONE) {
+        // No writer left (its liveliness lost: Cyclone disposes or leaves
+        // the instance without writers).
+        if (info.instance_state != DDS_ALIVE_INSTANCE_STATE && index_of_.count(s.drone_id) &&
+            drone_state_[s.drone_id] != shoal_DRONE_DONE) {
           Event(fmt::format("drone {} lost liveliness (process gone?)", s.drone_id));
           if (drone_state_.count(s.drone_id) && !busy_.count(s.drone_id)) DroneLost(s.drone_id);
         }
@@ -156,13 +158,15 @@ void SupervisorNode::TakeStatus() {
       }
       // A new process for a drone (restarted): back in the formation once armed.
       const auto inc = incarnation_.find(s.drone_id);
-      if (inc != incarnation_.end() && inc->second != s.incarnation && s.incarnation != 0) {
+      if (inc != incarnation_.end() && inc->second != s.incarnation && s.incarnation != 0 &&
+          s.run_id == run_id_) {
+        // The old process is gone: lost, whether or not its loss of
+        // liveliness was seen (keep-last 1: the new process's first status
+        // may replace it in the reader).
         Event(fmt::format("drone {}: a new process (restarted)", s.drone_id));
-        auto it = std::find(lost_.begin(), lost_.end(), s.drone_id);
-        if (it != lost_.end()) {
-          lost_.erase(it);
-          ++rejoins_;
-        }
+        DroneLost(s.drone_id);
+        lost_.erase(std::find(lost_.begin(), lost_.end(), s.drone_id));
+        ++rejoins_;
       }
       incarnation_[s.drone_id] = s.incarnation;
       const auto prev = drone_state_.count(s.drone_id) ? drone_state_[s.drone_id] : shoal_DRONE_STARTING;
@@ -194,7 +198,7 @@ void SupervisorNode::TakeStatus() {
     for (std::int32_t i = 0; i < n; ++i) {
       const dds_sample_info_t& info = ps.info(i);
       if (!info.valid_data) {
-        if (info.instance_state == DDS_NOT_ALIVE_NO_WRITERS_INSTANCE_STATE && !plant_done_ &&
+        if (info.instance_state != DDS_ALIVE_INSTANCE_STATE && !plant_done_ &&
             !plant_interrupted_) {
           plant_error_ = true;
           plant_detail_ = "the plant lost liveliness (process gone?)";
@@ -599,8 +603,13 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   // and the rest flew on without a collision, it is degraded.
   int final_code = code;
   std::string final_reason = reason;
+  const std::vector<int> cut_off = CutOffFromReference(scenario_, lost_);
   if (final_code == 0 && (degraded_ || rejoins_ > 0)) {
-    if (s["collisions"].get<int>() > 0) {
+    if (!cut_off.empty()) {
+      final_code = 3;
+      final_reason = fmt::format("drone(s) {} cut off from the reference after the loss of {}",
+                                 fmt::join(cut_off, ", "), fmt::join(lost_, ", "));
+    } else if (s["collisions"].get<int>() > 0) {
       final_code = 3;
       final_reason = fmt::format("{} collision(s) after a fault", s["collisions"].get<int>());
     } else {

@@ -286,6 +286,7 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
       l.rel.psi = WrapAngle(tr.psi - now_.psi);
       l.rel.r = -now_.r;
       l.delta_j = scale * Offset(tr.id);
+      out.oldest_observation_age_s = std::max(out.oldest_observation_age_s, m.t_s - tr.stamp);
     }
     if (n_links > 0) out.mode |= kModeHoldStation;
   }

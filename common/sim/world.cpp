@@ -194,6 +194,16 @@ void World::Measure(int i, Measurement& m) {
     o.p_io_b = rt * rel;
     o.radius = ob.radius;
   }
+  // A lost vehicle is a hull adrift: the sonar reports it like any obstacle,
+  // so the one leading plans its detour around it (Algorithm 1).
+  for (size_t j = 0; j < truth_.size(); ++j) {
+    if (!lost_[j] || static_cast<int>(j) == i) continue;
+    const Vector2d rel = truth_[j].state.eta.head<2>() - p_i;
+    if (rel.norm() > s_.sensors.sonar_range_m || m.n_obstacles >= kMaxObstacles) continue;
+    ObstacleObservation& o = m.obstacles[m.n_obstacles++];
+    o.p_io_b = rt * rel;
+    o.radius = kHullRadiusM;
+  }
 
   // The passage ahead: nearest one whose axis the vehicle is on and roughly
   // aligned with (within 60°).

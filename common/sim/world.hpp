@@ -23,6 +23,10 @@ struct VehicleTruth {
   Vector3d tau_applied = Vector3d::Zero();  ///< after saturation
 };
 
+/// Radius of a vehicle's hull as the sonar reports a lost one (m): the
+/// BlueROV's half-length, rounded up.
+inline constexpr double kHullRadiusM = 0.3;
+
 class World {
  public:
   /// Throws ScenarioError/std::invalid_argument for an unusable scenario.

@@ -1,7 +1,8 @@
 // Tests of the on-board logic (common/control/onboard_controller.hpp): holding
 // and dropping neighbour observations, rejecting non-finite ones, the leader's
 // acoustic broadcasts and passage scale, the follower's rate-limited adoption
-// of the leader's scale, and configuration validation.
+// of the leader's scale, configuration validation, and the faults: stale own
+// state, lost neighbours, leader succession, holding station and the reference.
 
 #include "control/onboard_controller.hpp"
 

@@ -130,3 +130,19 @@ shoal_system_test(NAME bad_credentials DOMAIN 139
                   TEST test_security.BadCredentials.test_bad_credentials_stop_the_process_with_the_file_named)
 shoal_system_test(NAME keystore_bad_requests DOMAIN 140
                   TEST test_security.BadCredentials.test_the_keystore_tool_refuses_bad_requests)
+
+# Faults and failsafes (README, "Faults and failsafes"): one test per fault.
+shoal_system_test(NAME fault_killed_follower DOMAIN 113
+                  TEST test_failsafes.Failsafes.test_a_killed_follower_is_lost_within_the_lease)
+shoal_system_test(NAME fault_killed_leader DOMAIN 115
+                  TEST test_failsafes.Failsafes.test_the_leader_killed_hands_over_to_its_successor)
+shoal_system_test(NAME fault_leader_no_successor DOMAIN 144
+                  TEST test_failsafes.Failsafes.test_the_leader_killed_without_a_successor_says_who_is_cut_off)
+shoal_system_test(NAME fault_killed_plant DOMAIN 145
+                  TEST test_failsafes.Failsafes.test_a_killed_plant_puts_the_drones_in_failsafe_within_the_lease)
+shoal_system_test(NAME fault_killed_supervisor DOMAIN 146 SERIAL
+                  TEST test_failsafes.Failsafes.test_a_killed_supervisor_the_mission_goes_on_and_a_new_one_attaches)
+shoal_system_test(NAME fault_supervisor_hold DOMAIN 147 SERIAL
+                  TEST test_failsafes.Failsafes.test_hold_policy_the_leader_holds_until_a_supervisor_is_back)
+shoal_system_test(NAME fault_stalled_plant DOMAIN 148 SERIAL
+                  TEST test_failsafes.Failsafes.test_a_stalled_plant_makes_the_drones_stale_then_they_resume)
