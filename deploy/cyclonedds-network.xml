@@ -4,7 +4,9 @@
      first non-loopback, multicast-capable one, e.g. eth0), SPDP multicast
      discovery, and the same buffers and NACK delay as the single-machine
      configuration. Where multicast does not cross the network, the launcher's
-     --discovery unicast writes a peer list instead. -->
+     unicast discovery (option "discovery", value "unicast") writes a peer
+     list instead. (No double hyphen in here: XML does not allow it in a
+     comment.) -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain id="any">
     <General>

@@ -20,9 +20,16 @@ multicast or, with --discovery unicast, by a peer list; --loss and
 when the launcher ends. No process outlives the launcher: each child gets
 PR_SET_PDEATHSIG, and stragglers are terminated, then killed, at the end.
 
+Before any process starts, the DDS configuration the processes would get is
+checked (check_dds_config): every file must exist and be readable, be
+well-formed XML, have the root CycloneDDS and only elements Cyclone knows at
+its first levels; then Cyclone DDS itself parses it (a DDS domain created and
+deleted at once in a helper process, no participant). Each problem is one
+line, file:line[:column]: what; the launcher then exits with status 2.
+
 Exit status: the supervisor's (0 run ok, 2 bad scenario or flags, 3 run
-failed, 130 interrupted), 1 when the launcher itself fails or some other
-process crashed while the run was reported ok.
+failed, 130 interrupted), 2 for a bad DDS configuration, 1 when the launcher
+itself fails or some other process crashed while the run was reported ok.
 """
 
 from __future__ import annotations
@@ -31,15 +38,18 @@ import argparse
 import contextlib
 import ctypes
 import datetime
+import difflib
 import json
 import os
 import random
+import re
 import shutil
 import signal
 import subprocess
 import sys
 import threading
 import time
+import xml.parsers.expat
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -56,6 +66,12 @@ AUTO_DOMAINS = range(1, 100)
 EXIT_GRACE_S = 15.0  # after the supervisor ends, the others get this long to leave
 TERM_GRACE_S = 5.0   # after SIGTERM, before SIGKILL
 RESPAWN_BACKOFF_S = (0.5, 8.0)  # first delay, cap; doubles after each respawn
+# The elements Cyclone DDS (0.10, Debian's) takes under //CycloneDDS/Domain
+# (its configuration reference; it has no ThreadPool any more). It also takes
+# them directly under //CycloneDDS, as settings moved to Domain, with a warning.
+DDS_DOMAIN_ELEMENTS = ("Compatibility", "Discovery", "General", "Internal", "Partitioning",
+                       "Security", "SharedMemory", "SSL", "Sizing", "TCP", "Threads", "Tracing")
+DDS_CHECK_TIMEOUT_S = 20.0  # Cyclone's own parse takes milliseconds
 
 _PR_SET_PDEATHSIG = 1
 
@@ -72,6 +88,192 @@ class Interrupted(Exception):
 
 class LaunchError(Exception):
     """A problem found before any process was started (bad flag, missing binary)."""
+
+
+class BadDdsConfig(LaunchError):
+    """Problems with the DDS configuration, one line each (exit status 2)."""
+
+    def __init__(self, problems: list[str]):
+        super().__init__("\n".join(problems))
+        self.problems = problems
+
+
+def dds_config_problems(path: Path) -> list[str]:
+    """The launcher's own checks of one Cyclone DDS configuration file, each
+    problem as "file:line[:column]: what": the file exists and is readable, is
+    well-formed XML (expat's message, column from 1), its root is CycloneDDS,
+    and the elements under CycloneDDS and under CycloneDDS/Domain are ones
+    Cyclone knows (DDS_DOMAIN_ELEMENTS; names in any case, as Cyclone reads
+    them). Deeper elements, attributes and values are left to Cyclone's parse
+    (cyclone_config_problems)."""
+    name = str(path)
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except FileNotFoundError:
+        return [f"{name}: no such file"]
+    except IsADirectoryError:
+        return [f"{name}: is a folder, not a configuration file"]
+    except OSError as e:
+        return [f"{name}: cannot read it: {e.strerror or e}"]
+
+    problems: list[str] = []
+    stack: list[str] = []
+    known = {n.lower(): n for n in DDS_DOMAIN_ELEMENTS}
+    parser = xml.parsers.expat.ParserCreate()
+
+    def unknown(line: int, tag: str, choices: list[str]) -> str:
+        close = difflib.get_close_matches(tag.lower(), [c.lower() for c in choices], n=1)
+        hint = ""
+        if close:
+            hint = " (did you mean " + next(c for c in choices if c.lower() == close[0]) + "?)"
+        return f"{name}:{line}: //{'/'.join(stack)}: unknown element{hint}"
+
+    def start(tag: str, _attrs) -> None:
+        line = parser.CurrentLineNumber
+        stack.append(tag)
+        under = [t.lower() for t in stack[:-1]]
+        if not under:
+            if tag.lower() != "cyclonedds":
+                problems.append(f"{name}:{line}: <{tag}>: the root element of a Cyclone DDS "
+                                f"configuration file is <CycloneDDS>")
+        elif under == ["cyclonedds"]:
+            if tag.lower() != "domain" and tag.lower() not in known:
+                problems.append(unknown(line, tag, ["Domain", *DDS_DOMAIN_ELEMENTS]))
+        elif under == ["cyclonedds", "domain"]:
+            if tag.lower() not in known:
+                problems.append(unknown(line, tag, list(DDS_DOMAIN_ELEMENTS)))
+
+    parser.StartElementHandler = start
+    parser.EndElementHandler = lambda _tag: stack.pop()
+    try:
+        parser.Parse(data, True)
+    except xml.parsers.expat.ExpatError as e:
+        # The one slip Cyclone's own parser lets through: "--" in a comment.
+        lines = data.split(b"\n")
+        before = b"\n".join(lines[:e.lineno - 1] + [lines[e.lineno - 1][:e.offset]])
+        hint = ""
+        if before.rfind(b"<!--") > before.rfind(b"-->"):
+            hint = " (in a comment: XML allows \"--\" in a comment only in its closing \"-->\")"
+        problems.append(f"{name}:{e.lineno}:{e.offset + 1}: not well-formed XML: "
+                        f"{xml.parsers.expat.ErrorString(e.code)}{hint}")
+    return problems
+
+
+def dds_config_files(uri: str) -> list[Path] | None:
+    """The files a CYCLONEDDS_URI value names (comma-separated, each a path or
+    a file:// URI, as Cyclone reads it); None when it also holds inline XML or
+    a variable the launcher cannot expand, which only Cyclone's parse checks."""
+    if "<" in uri:
+        return None
+    files = []
+    for item in uri.split(","):
+        item = item.strip()
+        if not item:
+            continue
+        if item[:7].lower() == "file://":
+            item = item[7:]
+        item = os.path.expandvars(item)
+        if "$" in item:
+            return None
+        files.append(Path(item))
+    return files
+
+
+# Run by cyclone_config_problems in a helper process: Cyclone DDS parses the
+# configuration as the processes will (a domain, created and deleted; no
+# participant, nothing sent). Exit 0 accepted, 1 refused (Cyclone says why on
+# stderr), 3 no Cyclone DDS library to ask.
+_CYCLONE_CHECK = r"""
+import ctypes, ctypes.util, sys
+lib = None
+for name in (ctypes.util.find_library("ddsc"), "libddsc.so.0debian", "libddsc.so.0"):
+    try:
+        lib = ctypes.CDLL(name) if name else None
+    except OSError:
+        continue
+    if lib is not None:
+        break
+if lib is None:
+    sys.exit(3)
+lib.dds_create_domain.restype = ctypes.c_int32
+lib.dds_create_domain.argtypes = [ctypes.c_uint32, ctypes.c_char_p]
+lib.dds_delete.argtypes = [ctypes.c_int32]
+handle = lib.dds_create_domain(int(sys.argv[2]), sys.argv[1].encode())
+if handle < 0:
+    sys.exit(1)
+lib.dds_delete(handle)
+"""
+# Cyclone's log lines: "<time> [<domain>] <thread>: <message>".
+_CYCLONE_LOG_LINE = re.compile(r"^\d+\.\d+ \[\d+\]\s+[^:]*: (.*)$")
+# Its configuration messages: "config: <path>: <what> (<input> line <n>)", the
+# input named only when it changes.
+_CYCLONE_CONFIG_LINE = re.compile(r"^config: (.*?)(?: \((?:(\S+) )?line (\d+)\))?$")
+_CYCLONE_UNKNOWN = re.compile(r"^(/|//\S*): ([^\s:]+): unknown (element|attribute)$")
+_CYCLONE_WARNING = re.compile(r"settings moved to|deprecated")
+
+
+def cyclone_config_problems(uri: str, domain: int, label: str,
+                            network_here: bool = True) -> list[str]:
+    """Cyclone DDS's own verdict on a CYCLONEDDS_URI value for this domain, each
+    problem as "file:line: what" from its messages. Any trace output goes to
+    /dev/null during the check. A refusal that is not about the configuration
+    (an interface that is not there) is reported as label: ... only when the
+    processes will run in this network namespace (network_here). Without a
+    Cyclone DDS library for python to load, there is nothing to ask: []."""
+    env = {k: v for k, v in os.environ.items() if k != "CYCLONEDDS_URI"}
+    quiet = "<Tracing><OutputFile>/dev/null</OutputFile></Tracing>"
+    try:
+        r = subprocess.run([sys.executable, "-c", _CYCLONE_CHECK, f"{uri},{quiet}", str(domain)],
+                           env=env, stdin=subprocess.DEVNULL, capture_output=True, text=True,
+                           timeout=DDS_CHECK_TIMEOUT_S, check=False)
+    except subprocess.TimeoutExpired:
+        return [f"{label}: Cyclone DDS did not finish reading it within "
+                f"{DDS_CHECK_TIMEOUT_S:g} s"]
+    if r.returncode != 1:
+        return []
+    problems: list[str] = []
+    other: list[str] = []
+    source = label
+    for raw in r.stderr.splitlines():
+        m = _CYCLONE_LOG_LINE.match(raw)
+        text = (m.group(1) if m else raw).strip()
+        c = _CYCLONE_CONFIG_LINE.match(text)
+        if not c:
+            if text:
+                other.append(text)
+            continue
+        what, where, line = c.groups()
+        if _CYCLONE_WARNING.search(what):
+            continue
+        if where:
+            source = where[7:] if where[:7].lower() == "file://" else where
+            if source.startswith("CYCLONEDDS_URI+"):
+                source = "CYCLONEDDS_URI"
+        u = _CYCLONE_UNKNOWN.match(what)
+        if u:
+            path = u.group(1).rstrip("/") or "/"
+            what = (f"{path}/{u.group(2)}: unknown element" if u.group(3) == "element"
+                    else f"{path}[@{u.group(2)}]: unknown attribute")
+        problems.append(f"{source}:{line}: {what}" if line else f"{source}: {what}")
+    if problems:
+        return problems
+    if not network_here:
+        return []
+    return [f"{label}: Cyclone DDS does not start with it: "
+            f"{'; '.join(other) or 'it gives no reason'}"]
+
+
+def check_dds_config(uri: str, domain: int, network_here: bool = True) -> list[str]:
+    """Every problem with a CYCLONEDDS_URI value (one line each; [] when it is
+    good): the launcher's checks of each file it names (dds_config_problems),
+    then, if those pass, Cyclone DDS's own parse (cyclone_config_problems)."""
+    files = dds_config_files(uri)
+    problems = [p for f in files or [] for p in dds_config_problems(f)]
+    if problems:
+        return problems
+    label = ", ".join(map(str, files)) if files else f"CYCLONEDDS_URI={uri}"
+    return cyclone_config_problems(uri, domain, label, network_here)
 
 
 @dataclass
@@ -246,8 +448,6 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         p.error("--discovery unicast writes its own DDS configuration; drop --dds-config")
     if not 0 <= a.respawn <= 100:
         p.error(f"--respawn {a.respawn}: must be within 0-100")
-    if a.dds_config is not None and not a.dds_config.is_file():
-        p.error(f"--dds-config {a.dds_config}: no such file")
     if a.keystore is not None:
         if not a.keystore.is_dir():
             p.error(f"--keystore {a.keystore}: no such folder")
@@ -364,15 +564,7 @@ class Launcher:
         drone = find_binary(bin_dir, "shoal-drone")
         supervisor = find_binary(bin_dir, "shoal-supervisor")
         scenario = a.scenario.resolve()
-        ids = vehicle_ids(supervisor, scenario)
         domain = a.domain if a.domain is not None else random.choice(AUTO_DOMAINS)
-        out = a.out
-        if out is None:
-            stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
-            out = Path("runs") / f"{scenario.stem}-{stamp}"
-        out = out.resolve()
-        logs = out / "logs"
-        logs.mkdir(parents=True, exist_ok=True)
 
         env = dict(os.environ)
         if a.dds_config is not None:
@@ -381,6 +573,24 @@ class Launcher:
             env["CYCLONEDDS_URI"] = f"file://{NETWORK_DDS_CONFIG}"
         elif not env.get("CYCLONEDDS_URI"):
             env["CYCLONEDDS_URI"] = f"file://{DEFAULT_DDS_CONFIG}"
+        # Checked before anything starts (and before the run folder exists);
+        # --discovery unicast writes its own configuration below. Across
+        # network namespaces, only the configuration itself is Cyclone's to
+        # judge here: the interfaces are the emulated hosts'.
+        if not (a.netns and a.discovery == "unicast"):
+            problems = check_dds_config(env["CYCLONEDDS_URI"], domain, network_here=not a.netns)
+            if problems:
+                raise BadDdsConfig(problems)
+
+        ids = vehicle_ids(supervisor, scenario)
+        out = a.out
+        if out is None:
+            stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+            out = Path("runs") / f"{scenario.stem}-{stamp}"
+        out = out.resolve()
+        logs = out / "logs"
+        logs.mkdir(parents=True, exist_ok=True)
+
         hosts = contextlib.nullcontext()
         if a.netns:
             reason = netns.why_unavailable()
@@ -601,6 +811,10 @@ def main(argv: list[str]) -> int:
     signal.signal(signal.SIGTERM, launcher.on_signal)
     try:
         return launcher.run()
+    except BadDdsConfig as e:
+        for problem in e.problems:
+            print(f"shoal-launch: {problem}", file=sys.stderr)
+        return 2
     except LaunchError as e:
         print(f"shoal-launch: {e}", file=sys.stderr)
         return 1

@@ -269,8 +269,11 @@ void PlantNode::TakeInputs(std::uint64_t step) {
       const dds_sample_info_t& info = cmds.info(i);
       if (!info.valid_data) {
         // The instance of a drone whose every command writer is gone (lost
-        // its liveliness: the process died or stalls; or deleted it).
-        if (info.instance_state != DDS_ALIVE_INSTANCE_STATE) {
+        // its liveliness: the process died or stalls; or deleted it). Only
+        // the drone's own writer may end its instance: a dispose from another
+        // drone's partition is rejected like any sample from there.
+        if (info.instance_state != DDS_ALIVE_INSTANCE_STATE &&
+            FromItsDrone(cmd_senders_, info, c.drone_id, "end of a command instance")) {
           const int idx = world_->IndexOf(c.drone_id);
           if (idx >= 0 && !drones_[idx].lost) {
             // Cyclone disposes the instances of a writer that lost its
@@ -437,6 +440,25 @@ void PlantNode::Step(bool realtime, std::int64_t window_end_ns) {
   world_->Advance();
 }
 
+void PlantNode::WatchSupervisor() {
+  // Its RunControl writer's liveliness: seen within the lease (its readers
+  // stay matched until the 10 s participant lease ends).
+  dds_liveliness_changed_status_t live{};
+  if (rc_.LivelinessChanged(live) != DDS_RETCODE_OK) return;
+  const bool gone = live.alive_count == 0;
+  if (gone == supervisor_gone_) return;
+  supervisor_gone_ = gone;
+  // Without a supervisor the mission goes on (the leader may hold, per the
+  // scenario's policy); a new supervisor can attach and record.
+  if (gone) {
+    spdlog::warn("step {} (t = {:.2f} s): the supervisor is gone (its run control lost "
+                 "liveliness): the run goes on",
+                 world_->step(), world_->time());
+  } else {
+    spdlog::info("step {} (t = {:.2f} s): a supervisor is back", world_->step(), world_->time());
+  }
+}
+
 bool PlantNode::WaitForStart() {
   dds::Sample<shoal_RunControl> rc;
   std::array<dds_attach_t, 4> fired{};
@@ -472,7 +494,7 @@ int PlantNode::Run() {
   const std::uint64_t steps = scenario_->Steps();
   const double period_wall_s = world_->control_period() / rate_factor_;
   const std::int64_t t0 = WallNs();
-  std::int64_t last_status = t0;
+  std::int64_t last_status = t0, last_supervisor_check = t0;
   dds::Sample<shoal_RunControl> rc;
   while (world_->step() < steps && !stop_) {
     const std::uint64_t k = world_->step();
@@ -487,22 +509,12 @@ int PlantNode::Run() {
       window_end = start + static_cast<std::int64_t>(0.5 * period_wall_s * 1e9);
     }
     Step(realtime, window_end);
+    if (WallNs() - last_supervisor_check > 50'000'000) {
+      last_supervisor_check = WallNs();
+      WatchSupervisor();
+    }
     if (WallNs() - last_status > 1'000'000'000) {
       last_status = WallNs();
-      // Without a supervisor the mission goes on (the leader may hold, per
-      // the scenario's policy); a new supervisor can attach and record.
-      const bool gone = truth_.MatchedReaders() < 1;
-      if (gone != supervisor_gone_) {
-        supervisor_gone_ = gone;
-        if (gone) {
-          spdlog::warn("step {} (t = {:.2f} s): the supervisor is gone (no GroundTruth reader): "
-                       "the run goes on",
-                       world_->step(), world_->time());
-        } else {
-          spdlog::info("step {} (t = {:.2f} s): a supervisor is recording again", world_->step(),
-                       world_->time());
-        }
-      }
       std::string detail = "running";
       for (const Drone& d : drones_)
         if (d.lost) detail += (detail == "running" ? ", lost: " : " ") + std::to_string(d.id);

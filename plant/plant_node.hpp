@@ -71,6 +71,8 @@ class PlantNode {
   void MarkLost(Drone& d, const std::string& why);
   /// A lost drone answers again (restarted, or resumed): wait for it again.
   void MarkBack(Drone& d);
+  /// Notes the supervisor going and coming back (its RunControl liveliness).
+  void WatchSupervisor();
   void NoteReject(dds::Reject reason, const char* what, std::int32_t drone_id);
   /// Whether a sample carrying `drone_id` was written in that drone's
   /// partition; counts and logs (rate-limited) the ones that were not.

@@ -140,8 +140,11 @@ void SupervisorNode::TakeStatus() {
       if (!info.valid_data) {
         // No writer left (its liveliness lost: Cyclone disposes or leaves
         // the instance without writers).
+        // Only the drone's own writer may end its instance (a dispose from
+        // another drone's partition is rejected).
         if (info.instance_state != DDS_ALIVE_INSTANCE_STATE && index_of_.count(s.drone_id) &&
-            drone_state_[s.drone_id] != shoal_DRONE_DONE) {
+            drone_state_[s.drone_id] != shoal_DRONE_DONE &&
+            FromItsDrone(dstatus_senders_, info, s.drone_id, "end of a status instance")) {
           Event(fmt::format("drone {} lost liveliness (process gone?)", s.drone_id));
           if (drone_state_.count(s.drone_id) && !busy_.count(s.drone_id)) DroneLost(s.drone_id);
         }
@@ -158,8 +161,7 @@ void SupervisorNode::TakeStatus() {
       }
       // A new process for a drone (restarted): back in the formation once armed.
       const auto inc = incarnation_.find(s.drone_id);
-      if (inc != incarnation_.end() && inc->second != s.incarnation && s.incarnation != 0 &&
-          s.run_id == run_id_) {
+      if (inc != incarnation_.end() && inc->second != s.incarnation && s.incarnation != 0) {
         // The old process is gone: lost, whether or not its loss of
         // liveliness was seen (keep-last 1: the new process's first status
         // may replace it in the reader).

@@ -44,18 +44,12 @@ shoal_system_test(NAME drone_isolation DOMAIN 104
                   TEST test_distributed.Isolation.test_a_drone_receives_only_its_own_measurements)
 shoal_system_test(NAME missing_drone DOMAIN 105
                   TEST test_faults.Faults.test_supervisor_fails_fast_when_a_drone_never_appears)
-shoal_system_test(NAME killed_drone DOMAIN 106
-                  TEST test_faults.Faults.test_a_killed_drone_is_a_miss_not_a_hang)
-shoal_system_test(NAME killed_plant DOMAIN 107
-                  TEST test_faults.Faults.test_a_killed_plant_ends_the_run_with_a_reason)
 shoal_system_test(NAME interrupt DOMAIN 108
                   TEST test_faults.Faults.test_ctrl_c_keeps_what_was_recorded_and_leaves_no_process)
 shoal_system_test(NAME bad_input DOMAIN 109
                   TEST test_faults.BadInput)
 shoal_system_test(NAME two_runs_one_domain DOMAIN 110
                   TEST test_faults.Faults.test_two_runs_on_one_domain_do_not_mix)
-shoal_system_test(NAME killed_supervisor DOMAIN 111
-                  TEST test_faults.Faults.test_a_killed_supervisor_leaves_no_process_behind)
 # The sweep's workers use domains base and base + 1.
 shoal_system_test(NAME sweep_small DOMAIN 112 TIMEOUT 600
                   TEST test_sweep.Sweep.test_a_small_sweep_degrades_with_the_link_and_prediction_helps)
@@ -144,5 +138,9 @@ shoal_system_test(NAME fault_killed_supervisor DOMAIN 146 SERIAL
                   TEST test_failsafes.Failsafes.test_a_killed_supervisor_the_mission_goes_on_and_a_new_one_attaches)
 shoal_system_test(NAME fault_supervisor_hold DOMAIN 147 SERIAL
                   TEST test_failsafes.Failsafes.test_hold_policy_the_leader_holds_until_a_supervisor_is_back)
+shoal_system_test(NAME bad_samples DOMAIN 133 TIMEOUT 180 SERIAL
+                  TEST test_bad_samples.BadSamples.test_malformed_samples_are_rejected_counted_and_the_run_flies_on)
+shoal_system_test(NAME forged_instance_end DOMAIN 149 SERIAL
+                  TEST test_bad_samples.ForgedEnd)
 shoal_system_test(NAME fault_stalled_plant DOMAIN 148 SERIAL
                   TEST test_failsafes.Failsafes.test_a_stalled_plant_makes_the_drones_stale_then_they_resume)

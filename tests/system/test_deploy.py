@@ -53,21 +53,41 @@ class Respawn(ShoalTestCase):
         run = self.out / "run"
         p = self.start_launcher(run, "--respawn", "2")
         self.kill_running_drone(run, 2, 1)
+        t_kill = time.time()
         rc = self.wait(p, 120)
         out = self.read_log("launcher.log")
-        self.assertEqual(rc, 0, out)
+        # Completed degraded (exit 4): a drone was lost for a while.
+        self.assertEqual(rc, 4, out)
         self.assertIn("drone 2 ended early (killed by SIGKILL); starting it again in 0.5 s "
                       "(1 of 2)", out)
         self.assertIn("drone 2 was started again 1 time (after killed by SIGKILL)", out)
         log = (run / "logs" / "drone-2.log").read_text()
         # One log, both processes: the second one joined the run in progress.
         self.assertIn("--- shoal-launch: started again (1 of 2) after killed by SIGKILL ---", log)
-        self.assertIn("in progress, joining", log.split("started again")[1])
+        second = log.split("started again")[1]
+        self.assertIn("in progress, joining disarmed", second)
+        self.assertIn("arm requested by the supervisor", second)
         s = summary(run)
-        self.assertEqual(s["result"], "ok", s["reason"])
+        self.assertEqual(s["result"], "degraded", s["reason"])
+        self.assertIn("1 drone(s) rejoined", s["reason"])
+        self.assertEqual(s["faults"]["rejoins"], 1)
+        self.assertEqual(s["faults"]["lost_drones"], [])
         self.assertEqual(s["collisions"], 0)
+        # Up disarmed, armed once its data was fresh, then flying again.
         events = (run / "events.log").read_text()
-        self.assertIn("drone 2: RUNNING (joined the run in progress)", events)
+        order = ["drone 2: a new process (restarted)",
+                 "drone 2: DISARMED (joined the run in progress, disarmed)",
+                 "drone 2: DISARMED (fresh data, ready to arm)",
+                 "drone 2: armed after rejoining (fresh data)",
+                 "drone 2: RUNNING (armed by the supervisor)"]
+        at = [events.find(e) for e in order]
+        self.assertTrue(all(a >= 0 for a in at), events)
+        self.assertEqual(at, sorted(at), events)
+        armed = next(e for e in s["events"] if e["what"] == order[-1])
+        restarted = next(e for e in s["events"] if e["what"] == order[0])
+        print(f"\nrestarted drone: new process seen {restarted['wall_s']:.2f} s into the run, "
+              f"flying again {armed['wall_s'] - restarted['wall_s']:.2f} s later "
+              f"(kill at {t_kill:.0f})")
         # With its adaptive state from scratch it takes its slot again: over
         # the last 30 s every side of the triangle is within 0.3 m of 10 m.
         d = pair_distances(run)
@@ -83,11 +103,13 @@ class Respawn(ShoalTestCase):
         self.kill_running_drone(run, 3, 2)
         rc = self.wait(p, 120)
         out = self.read_log("launcher.log")
-        # The second death is final: reported, and although the supervisor
-        # completed the run (the plant zeroes a silent drone's thrust), the
-        # launcher does not pass it as ok.
-        self.assertEqual(rc, 1, out)
-        self.assertIn("supervisor exit status 0", out)
+        # The second death is final: reported, and the run completed degraded
+        # (the plant zeroes a lost drone's thrust, the others fly on).
+        self.assertEqual(rc, 4, out)
+        self.assertIn("supervisor exit status 4", out)
+        s = summary(run)
+        self.assertEqual(s["result"], "degraded", s["reason"])
+        self.assertEqual(s["faults"]["lost_drones"], [3])
         self.assertIn("drone 3 ended early (killed by SIGKILL); starting it again in 0.5 s "
                       "(1 of 1)", out)
         self.assertIn("drone 3 ended early (killed by SIGKILL) (no respawns left)", out)

@@ -247,14 +247,14 @@ class Failsafes(ShoalTestCase):
         for i, d in drones.items():
             self.assertEqual(self.wait(d, 30), 0, f"drone {i} did not stop on STOP")
 
-    def kill_supervisor_and_attach(self, scenario: Path, gap_s: float):
-        """Kills the supervisor 2 s into a realtime x5 run, attaches a new one
-        after `gap_s`; returns (drones, plant, new supervisor, kill time)."""
+    def kill_supervisor_and_attach(self, scenario: Path, gap_s: float, kill_after_s: float = 2.0):
+        """Kills the supervisor `kill_after_s` into a realtime x5 run, attaches
+        a new one after `gap_s`; returns (drones, plant, new supervisor, kill time)."""
         drones = self.start_all(plant_args=("--stop-timeout-s", "10"))
         plant = self.procs[0]
         sup = self.supervisor(scenario, self.out / "run", "--clock", "realtime", "--rate", "5")
         self.started(self.out / "run")
-        time.sleep(2.0)
+        time.sleep(kill_after_s)
         sup.kill()
         t_kill = time_of_day(time.time())
         time.sleep(gap_s)
@@ -272,8 +272,10 @@ class Failsafes(ShoalTestCase):
                    for i in drones)
         print(f"\nkilled supervisor: every drone knew after <= {seen:.3f} s")
         self.assertLess(seen, DETECT_BOUND_S)
-        self.assertIn("the supervisor is gone (no GroundTruth reader): the run goes on",
-                      self.read_log("plant.log"))
+        plant_seen = after(t_kill, logged_at(self.out / "plant.log", "the supervisor is gone"))
+        print(f"killed supervisor: the plant knew after {plant_seen:.3f} s")
+        self.assertLess(plant_seen, DETECT_BOUND_S)
+        self.assertIn("its run control lost liveliness): the run goes on", self.read_log("plant.log"))
         s = self.assert_run_folder(self.out / "attached", 3)
         self.assertEqual(s["result"], "ok", s["reason"])
         self.assertGreater(s["attached_at_step"], 0)
@@ -295,8 +297,10 @@ class Failsafes(ShoalTestCase):
 
     def test_hold_policy_the_leader_holds_until_a_supervisor_is_back(self) -> None:
         scenario = with_faults(FORMATION, self.out / "hold.yaml", "{on_supervisor_loss: hold}",
-                               duration=40)
-        drones, plant, attached, _ = self.kill_supervisor_and_attach(scenario, 2.0)
+                               duration=70)
+        # Killed at about t = 40 s (the formation has converged), 15 s of
+        # hold: within the 20 s the writers' histories give the new supervisor.
+        drones, plant, attached, _ = self.kill_supervisor_and_attach(scenario, 3.0, 8.0)
         self.assertEqual(self.wait(attached, 60), 0, self.read_log("supervisor-attached.log"))
         self.assertIn("holding the reference (policy hold)", self.read_log("drone-1.log"))
         self.assertIn("a supervisor is back", self.read_log("drone-1.log"))
@@ -305,7 +309,7 @@ class Failsafes(ShoalTestCase):
         self.assertTrue(held, "the leader never held the reference")
         t_held = [float(r["t_s"]) for r in held]
         print(f"\nhold policy: the leader held from {min(t_held):.2f} s to {max(t_held):.2f} s")
-        self.assertGreater(max(t_held) - min(t_held), 5.0)
+        self.assertGreater(max(t_held) - min(t_held), 10.0)
         # Standing still by the end of the hold, and on its way again after.
         end = [r for r in held if float(r["t_s"]) > max(t_held) - 1.0]
         speed = max(math.hypot(float(r["u"]), float(r["v"])) for r in end)

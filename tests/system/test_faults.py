@@ -54,38 +54,6 @@ class Faults(ShoalTestCase):
         for p in self.procs:
             self.wait(p, 30)
 
-    def test_a_killed_drone_is_a_miss_not_a_hang(self) -> None:
-        # 0.5 s per step: long for a live drone even on a loaded machine, and
-        # the dead one is lost after 1.5 s.
-        drones = self.start_all(plant_args=("--step-timeout-s", "0.5", "--lost-after", "3"))
-        sup = self.supervisor(COMPLETE, self.out / "run")
-        self.wait_for_text(self.out / "run" / "events.log", " start\n", 30)
-        time.sleep(0.3)
-        drones[3].kill()
-        t0 = time.monotonic()
-        rc = self.wait(sup, 90)
-        self.assertLess(time.monotonic() - t0, 60.0)
-        self.assertEqual(rc, 3, self.read_log("supervisor.log"))
-        s = summary(self.out / "run")
-        self.assertEqual(s["result"], "failed")
-        self.assertIn("missed command", s["reason"])
-        self.assertEqual(s["lost_drones"], 1)
-        self.assertGreaterEqual(s["misses"], 3)
-        self.assertAlmostEqual(s["sim_time_s"], 299.99, places=6)  # the others flew on
-        self.assertIn("drone 3 lost", self.read_log("plant.log"))
-        # Drone 3 is still in telemetry.csv to the end, from the ground truth
-        # (mode bit 256 alone, controller fields NaN), with its thrusters off.
-        with open(self.out / "run" / "telemetry.csv") as f:
-            rows = [r for r in csv.DictReader(f) if r["id"] == "3"]
-        self.assertEqual(len(rows), 30000)
-        last = rows[-1]
-        self.assertEqual(last["mode"], "256")
-        self.assertEqual(last["tau_x"], "nan")
-        for axis in ("x", "y", "n"):
-            self.assertEqual(float(last[f"tau_applied_{axis}"]), 0.0)
-        for p in self.procs:
-            self.wait(p, 30)
-
     def test_a_stalled_drone_gets_zero_thrust_then_flies_on(self) -> None:
         # Realtime at x5: 1 s of wall time is 5 s of run time, far past the
         # plant's 0.5 s thrust time-out.
@@ -128,43 +96,6 @@ class Faults(ShoalTestCase):
         self.assertEqual(s["reason"], "interrupted: the plant was stopped by a signal")
         self.assertIn("plant: state 6 (interrupted)", (self.out / "run" / "events.log").read_text())
         self.assertGreater(assert_csv_whole(self, self.out / "run" / "telemetry.csv"), 3 * 50)
-
-    def test_a_killed_plant_ends_the_run_with_a_reason(self) -> None:
-        drones = self.start_all()
-        plant = self.procs[0]
-        sup = self.supervisor(FORMATION, self.out / "run", "--clock", "realtime",
-                              "--stall-timeout-s", "2")
-        self.wait_for_text(self.out / "run" / "events.log", " start\n", 30)
-        time.sleep(1.5)
-        plant.kill()
-        t0 = time.monotonic()
-        rc = self.wait(sup, 30)
-        self.assertLess(time.monotonic() - t0, 15.0)
-        self.assertNotEqual(rc, 0)
-        s = summary(self.out / "run")
-        self.assertEqual(s["result"], "failed")
-        self.assertIn("plant", s["reason"])
-        # What was recorded before is kept.
-        self.assertGreater(assert_csv_whole(self, self.out / "run" / "telemetry.csv"), 3 * 50)
-        self.assertGreater(s["sim_time_s"], 0.5)
-        for i, d in drones.items():
-            self.assertEqual(self.wait(d, 30), 0, f"drone {i} did not stop on STOP")
-
-    def test_a_killed_supervisor_leaves_no_process_behind(self) -> None:
-        drones = self.start_all(plant_args=("--stop-timeout-s", "3"),
-                                drone_args=("--idle-timeout-s", "3"))
-        plant = self.procs[0]
-        sup = self.supervisor(FORMATION, self.out / "run", "--clock", "realtime")
-        self.wait_for_text(self.out / "run" / "events.log", " start\n", 30)
-        time.sleep(1.0)
-        sup.kill()
-        # The plant sees its recorder gone and stops; the drones then see no
-        # measurement and go to failsafe.
-        self.assertEqual(self.wait(plant, 20), 1)
-        self.assertIn("supervisor is gone", self.read_log("plant.log"))
-        for i, d in drones.items():
-            self.assertEqual(self.wait(d, 20), 1, f"drone {i}")
-            self.assertIn("no measurement", self.read_log(f"drone-{i}.log"))
 
     def test_ctrl_c_keeps_what_was_recorded_and_leaves_no_process(self) -> None:
         run = self.out / "run"
@@ -261,6 +192,75 @@ class BadInput(ShoalTestCase):
         self.assertIn("--clock", r.stderr)
         r = self.run_cmd([sys.executable, LAUNCHER, FORMATION, "--domain", "500"])
         self.assertIn("--domain 500", r.stderr)
+
+    # -- the DDS configuration: checked by the launcher before anything starts --
+    def launcher_module(self):
+        """deploy/launch.py as a module (its check_dds_config)."""
+        import importlib
+        deploy = str(LAUNCHER.parent)
+        if deploy not in sys.path:
+            sys.path.insert(0, deploy)
+        return importlib.import_module("launch")
+
+    def launch_refused(self, *args) -> subprocess.CompletedProcess:
+        """The launcher with a bad DDS configuration: status 2, only its own
+        one-line messages, and nothing started (no run folder, no logs)."""
+        r = self.run_cmd([sys.executable, LAUNCHER, FORMATION, "--out", self.out / "run",
+                          "--domain", self.domain, "--bin-dir", self.bin, *args])
+        self.assertEqual(r.returncode, 2, r.stderr)
+        lines = r.stderr.splitlines()
+        self.assertTrue(lines, "no message")
+        for line in lines:
+            self.assertTrue(line.startswith("shoal-launch: "), line)
+        self.assertFalse((self.out / "run").exists(), "processes were started anyway")
+        return r
+
+    def test_truncated_dds_config(self) -> None:
+        text = (LAUNCHER.parent / "cyclonedds-loopback.xml").read_text()
+        cut = text[: text.index("<NackDelay>")]
+        (self.out / "cut.xml").write_text(cut)
+        r = self.launch_refused("--dds-config", self.out / "cut.xml")
+        end_line, end_column = cut.count("\n") + 1, len(cut.split("\n")[-1]) + 1
+        self.assertIn(f"cut.xml:{end_line}:{end_column}: not well-formed XML: no element found",
+                      r.stderr)
+
+    def test_unknown_element_in_dds_config(self) -> None:
+        text = (LAUNCHER.parent / "cyclonedds-loopback.xml").read_text()
+        line = text[: text.index("<General>")].count("\n") + 1
+        typo = self.out / "typo.xml"
+        typo.write_text(text.replace("General>", "Genral>"))
+        expected = f"typo.xml:{line}: //CycloneDDS/Domain/Genral: unknown element"
+        r = self.launch_refused("--dds-config", typo)
+        self.assertIn(expected, r.stderr)
+        self.assertIn("did you mean General?", r.stderr)
+        # The same file from the environment, as the launcher also honours it.
+        self.env = dict(self.env, CYCLONEDDS_URI=f"file://{typo}")
+        r = self.launch_refused()
+        self.assertIn(expected, r.stderr)
+
+    def test_missing_dds_config(self) -> None:
+        r = self.launch_refused("--dds-config", self.out / "nope.xml")
+        self.assertIn("nope.xml: no such file", r.stderr)
+
+    def test_good_dds_configs_pass_and_cyclone_has_the_last_word(self) -> None:
+        import ctypes.util
+        launch = self.launcher_module()
+        deploy = LAUNCHER.parent
+        self.assertEqual(launch.check_dds_config(f"file://{deploy / 'cyclonedds-loopback.xml'}",
+                                                 self.domain), [])
+        # The one --netns uses (whose interfaces are the emulated hosts').
+        self.assertEqual(launch.check_dds_config(f"file://{deploy / 'cyclonedds-network.xml'}",
+                                                 self.domain, network_here=False), [])
+        if not ctypes.util.find_library("ddsc"):
+            self.skipTest("no Cyclone DDS library for python to load")
+        # What only Cyclone's own parse finds (a value), with file and line.
+        text = (deploy / "cyclonedds-loopback.xml").read_text()
+        line = text[: text.index("<SocketReceiveBufferSize")].count("\n") + 1
+        bad = self.out / "value.xml"
+        bad.write_text(text.replace('max="4MiB"', 'max="4MiBB"'))
+        problems = launch.check_dds_config(f"file://{bad}", self.domain)
+        self.assertIn(f"{bad}:{line}: //CycloneDDS/Domain/Internal/SocketReceiveBufferSize[@max]: "
+                      f"4MiBB: invalid value", problems)
 
 
 if __name__ == "__main__":
