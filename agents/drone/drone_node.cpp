@@ -235,7 +235,7 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
   if (!started_) {
     // The plant writes only after START: the START sample is still in flight.
     started_ = armed_ = true;
-    spdlog::info("run {:#x}: first measurement before START, running", run_id_);
+    spdlog::info("run {:#x}: start", run_id_);  // (its first measurement came first)
     PublishStatus(shoal_DRONE_RUNNING, "running");
   }
   ++measurements_;

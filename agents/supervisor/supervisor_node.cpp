@@ -171,6 +171,14 @@ void SupervisorNode::TakeStatus() {
         ++rejoins_;
       }
       incarnation_[s.drone_id] = s.incarnation;
+      // The same process speaking again after its liveliness was lost (it
+      // stalled: SIGSTOP, an overloaded machine): back in the formation.
+      if (auto it = std::find(lost_.begin(), lost_.end(), s.drone_id);
+          it != lost_.end() && s.run_id == run_id_) {
+        lost_.erase(it);
+        ++returns_;
+        Event(fmt::format("drone {} is back (the same process, after a stall)", s.drone_id));
+      }
       const auto prev = drone_state_.count(s.drone_id) ? drone_state_[s.drone_id] : shoal_DRONE_STARTING;
       drone_state_[s.drone_id] = s.state;
       // A restarted drone may go from RUNNING to RUNNING ("joined the run in
@@ -571,8 +579,8 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   } else {
     s["delivery"] = nullptr;
   }
+  s["rejected_by_reason"] = {{"supervisor", rejects_.Text()}};
   s["rejected_samples"] = {{"supervisor", rejects_.total()},
-                           {"supervisor_reasons", rejects_.Text()},
                            {"plant", plant_ ? plant_->rejected_samples : 0}};
   if (plant_) {
     s["misses"] = plant_->misses;
@@ -594,6 +602,7 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   s["faults"] = {{"lost_drones", lost},
                  {"handovers", handovers_},
                  {"rejoins", rejoins_},
+                 {"returns", returns_},
                  {"leader", leading_},
                  {"cut_off_from_reference", CutOffFromReference(scenario_, lost_)}};
   if (opt_.attach) s["attached_at_step"] = attached_at_step_;
@@ -606,7 +615,7 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   int final_code = code;
   std::string final_reason = reason;
   const std::vector<int> cut_off = CutOffFromReference(scenario_, lost_);
-  if (final_code == 0 && (degraded_ || rejoins_ > 0)) {
+  if (final_code == 0 && (degraded_ || rejoins_ > 0 || returns_ > 0)) {
     if (!cut_off.empty()) {
       final_code = 3;
       final_reason = fmt::format("drone(s) {} cut off from the reference after the loss of {}",
@@ -620,6 +629,7 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
       if (!lost_.empty()) why.push_back(fmt::format("drone(s) {} lost", fmt::join(lost_, ", ")));
       if (handovers_ > 0) why.push_back(fmt::format("drone {} led after a hand-over", leading_));
       if (rejoins_ > 0) why.push_back(fmt::format("{} drone(s) rejoined", rejoins_));
+      if (returns_ > 0) why.push_back(fmt::format("{} drone(s) back after a stall", returns_));
       final_reason = fmt::format("completed degraded: {}", fmt::join(why, ", "));
     }
   } else if (final_code == 0) {
@@ -710,7 +720,23 @@ int SupervisorNode::Run() {
     return Finish(3, fmt::format("diverged at {:.2f} s: {}", metrics_.divergence_time(),
                                  metrics_.divergence()));
   }
-  if (plant_error_) return Finish(3, "plant error: " + plant_detail_);
+  if (plant_error_) {
+    // The drones react to a lost plant within the same lease: record their
+    // failsafe states before the run ends (at most one second).
+    const auto grace = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    while (std::chrono::steady_clock::now() < grace && !stop_) {
+      TakeStatus();
+      const bool all_safe = std::all_of(scenario_.vehicles.begin(), scenario_.vehicles.end(),
+                                        [&](const VehicleSpec& v) {
+                                          auto it = drone_state_.find(v.id);
+                                          return it != drone_state_.end() &&
+                                                 it->second == shoal_DRONE_FAILSAFE;
+                                        });
+      if (all_safe) break;
+      waitset_.Wait(std::chrono::milliseconds(50), fired);
+    }
+    return Finish(3, "plant error: " + plant_detail_);
+  }
   return Finish(0, "completed");
 }
 

@@ -151,6 +151,7 @@ class SupervisorNode {
   std::map<int, std::uint64_t> armed_incarnation_; // the incarnation last armed
   int leading_ = 0;                                // who leads, as the supervisor knows it
   long rejoins_ = 0, handovers_ = 0;
+  long returns_ = 0;  // drones lost then heard again from the same process
   bool degraded_ = false;
   std::uint64_t attached_at_step_ = 0;
   std::vector<std::unique_ptr<dds::Publisher>> arm_pubs_;

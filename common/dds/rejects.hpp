@@ -44,9 +44,13 @@ class RejectCounts {
   std::array<std::uint64_t, kRejectReasons> counts_{};
 };
 
-/// Plausibility limits of received values (beyond them a sample is out of range).
+/// Plausibility limits of received values (beyond them a sample is out of
+/// range): far beyond what a vehicle of the models can do, so only garbage
+/// is refused. The BlueROV-1 at full thrust under its linear damping reaches
+/// 1.4 m/s of surge and 57 rad/s of yaw rate (an unstable controller does
+/// spin it: 17 rad/s seen in a sweep with 200 ms camera delay).
 inline constexpr double kMaxSpeedMps = 20.0;       ///< any velocity component
-inline constexpr double kMaxYawRateRadps = 20.0;   ///< any yaw rate
+inline constexpr double kMaxYawRateRadps = 200.0;  ///< any yaw rate
 inline constexpr double kMaxDistanceM = 1.0e6;     ///< any position
 
 /// Why drone `self` must not use a converted measurement (nullopt: usable).

@@ -51,6 +51,7 @@ shoal_system_test(NAME bad_input DOMAIN 109
 shoal_system_test(NAME two_runs_one_domain DOMAIN 110
                   TEST test_faults.Faults.test_two_runs_on_one_domain_do_not_mix)
 # The sweep's workers use domains base and base + 1.
+# A sweep with --jobs 2 runs on its domain and the next one (112-113, 114-115).
 shoal_system_test(NAME sweep_small DOMAIN 112 TIMEOUT 600
                   TEST test_sweep.Sweep.test_a_small_sweep_degrades_with_the_link_and_prediction_helps)
 shoal_system_test(NAME sweep_resume DOMAIN 114 TIMEOUT 600
@@ -126,9 +127,9 @@ shoal_system_test(NAME keystore_bad_requests DOMAIN 140
                   TEST test_security.BadCredentials.test_the_keystore_tool_refuses_bad_requests)
 
 # Faults and failsafes (README, "Faults and failsafes"): one test per fault.
-shoal_system_test(NAME fault_killed_follower DOMAIN 113
+shoal_system_test(NAME fault_killed_follower DOMAIN 106
                   TEST test_failsafes.Failsafes.test_a_killed_follower_is_lost_within_the_lease)
-shoal_system_test(NAME fault_killed_leader DOMAIN 115
+shoal_system_test(NAME fault_killed_leader DOMAIN 107
                   TEST test_failsafes.Failsafes.test_the_leader_killed_hands_over_to_its_successor)
 shoal_system_test(NAME fault_leader_no_successor DOMAIN 144
                   TEST test_failsafes.Failsafes.test_the_leader_killed_without_a_successor_says_who_is_cut_off)

@@ -244,15 +244,18 @@ class ComposeSwarm(ShoalTestCase):
         os.kill(pid, 9)
         rc = self.wait(p, 180)
         out = (self.out / "compose-run.log").read_text()
-        self.assertEqual(rc, 0, out)
+        # Completed degraded (exit 4): drone 2 was gone for a while.
+        self.assertEqual(rc, 4, out)
         self.assertIn("drone-2 was restarted 1 time by its restart policy", out)
         run = folder / "runs" / "paper-complete"
         s = summary(run)
-        self.assertEqual(s["result"], "ok", s["reason"])
+        self.assertEqual(s["result"], "degraded", s["reason"])
+        self.assertEqual(s["faults"]["rejoins"], 1)
         self.assertEqual(s["collisions"], 0)
-        self.assertIn("drone 2: RUNNING (joined the run in progress)",
-                      (run / "events.log").read_text())
-        self.assertIn("in progress, joining", (run / "logs" / "drone-2.log").read_text())
+        events = (run / "events.log").read_text()
+        self.assertIn("drone 2: DISARMED (joined the run in progress, disarmed)", events)
+        self.assertIn("drone 2: RUNNING (armed by the supervisor)", events)
+        self.assertIn("in progress, joining disarmed", (run / "logs" / "drone-2.log").read_text())
         self.assertEqual(self.left_behind(project), [])
 
 

@@ -66,11 +66,17 @@ class Faults(ShoalTestCase):
         drones[2].send_signal(signal.SIGSTOP)
         time.sleep(1.0)
         drones[2].send_signal(signal.SIGCONT)
-        self.assertEqual(self.wait(sup, 60), 0, self.read_log("supervisor.log"))
+        # A 1 s stall outlasts the 500 ms lease: lost, then back (degraded, exit 4).
+        self.assertEqual(self.wait(sup, 60), 4, self.read_log("supervisor.log"))
         plant_log = self.read_log("plant.log")
         self.assertIn("no command from drone 2 for 0.500 s: its thrust is zero until it answers "
                       "(time-out 1 of this run)", plant_log)
-        self.assertIn("drone 2 answers again after", plant_log)
+        self.assertIn("drone 2 answers again", plant_log)
+        s = summary(self.out / "run")
+        self.assertEqual(s["result"], "degraded", s["reason"])
+        self.assertIn("1 drone(s) back after a stall", s["reason"])
+        self.assertEqual(s["faults"]["lost_drones"], [])
+        self.assertEqual(s["faults"]["returns"], 1)
         # In the telemetry: a stretch of at least 3 s of run time in which
         # drone 2's applied thrust is exactly zero, and thrust again after it.
         with open(self.out / "run" / "telemetry.csv") as f:
