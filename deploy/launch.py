@@ -90,6 +90,10 @@ class LaunchError(Exception):
     """A problem found before any process was started (bad flag, missing binary)."""
 
 
+class BadScenario(LaunchError):
+    """The scenario does not load: exit status 2, like the supervisor's."""
+
+
 class BadDdsConfig(LaunchError):
     """Problems with the DDS configuration, one line each (exit status 2)."""
 
@@ -360,7 +364,7 @@ def vehicle_ids(supervisor: Path, scenario: Path) -> list[int]:
     r = subprocess.run([str(supervisor), str(scenario), "--print-vehicles"],
                        capture_output=True, text=True, check=False)
     if r.returncode != 0:
-        raise LaunchError(r.stderr.strip() or f"cannot read {scenario}")
+        raise BadScenario(r.stderr.strip() or f"cannot read {scenario}")
     ids = [int(line) for line in r.stdout.split()]
     if not ids:
         raise LaunchError(f"{scenario}: no vehicles")
@@ -814,6 +818,9 @@ def main(argv: list[str]) -> int:
     except BadDdsConfig as e:
         for problem in e.problems:
             print(f"shoal-launch: {problem}", file=sys.stderr)
+        return 2
+    except BadScenario as e:
+        print(f"shoal-launch: {e}", file=sys.stderr)
         return 2
     except LaunchError as e:
         print(f"shoal-launch: {e}", file=sys.stderr)

@@ -173,6 +173,7 @@ class BadInput(ShoalTestCase):
         cut.write_text(text[: text.index("graph:") + 12])
         r = self.run_cmd([sys.executable, LAUNCHER, cut, "--out", self.out / "run",
                           "--domain", self.domain, "--bin-dir", self.bin])
+        self.assertEqual(r.returncode, 2, r.stderr)
         self.assertIn("cut.yaml", r.stderr)
         self.assertFalse((self.out / "run" / "logs").exists(), "processes were started anyway")
 
