@@ -174,8 +174,11 @@ def flow(items: list[str]) -> str:
 
 def compose_text(project: str, ids: list[int], image: str, domain: int, run_name: str,
                  clock: str | None, rate: float, ready_timeout_s: float,
-                 scenario_name: str, secure: bool = False) -> str:
+                 scenario_name: str, secure: bool = False,
+                 lease_ms: float | None = None) -> str:
     common = ["--domain", str(domain)]
+    if lease_ms is not None:
+        common += ["--lease-ms", f"{lease_ms:g}"]
     if secure:
         common += ["--keystore", KEYSTORE_IN_CONTAINER]
     mounts = [f"./scenario.yaml:{SCENARIO_IN_CONTAINER}:ro",
@@ -290,7 +293,7 @@ def generate(a: argparse.Namespace) -> int:
     if a.secure:
         make_keystore(folder / "keystore", ids, a.domain)
     text = compose_text(project_name(folder), ids, a.image, a.domain, run_name, a.clock, a.rate,
-                        a.ready_timeout_s, scenario.stem, a.secure)
+                        a.ready_timeout_s, scenario.stem, a.secure, a.lease_ms)
     tmp = compose.with_suffix(".yaml.tmp")
     tmp.write_text(text)
     tmp.replace(compose)
@@ -495,6 +498,8 @@ def main(argv: list[str]) -> int:
                     "wall-clock second")
     pg.add_argument("--run-name", help="run folder name under runs/ (default: the scenario's)")
     pg.add_argument("--ready-timeout-s", type=float, default=60.0)
+    pg.add_argument("--lease-ms", type=float, default=None,
+                    help="liveliness lease of every process (ms, default theirs: 500)")
     pg.add_argument("--dds-config", type=Path, help="Cyclone DDS XML for every container "
                     "(default: deploy/cyclonedds-network.xml)")
     pg.add_argument("--bin-dir", type=Path, default=ROOT / "build" / "bin",

@@ -28,8 +28,9 @@ deleted at once in a helper process, no participant). Each problem is one
 line, file:line[:column]: what; the launcher then exits with status 2.
 
 Exit status: the supervisor's (0 run ok, 2 bad scenario or flags, 3 run
-failed, 130 interrupted), 2 for a bad DDS configuration, 1 when the launcher
-itself fails or some other process crashed while the run was reported ok.
+failed, 4 completed degraded, 130 interrupted), 2 for a bad DDS
+configuration, 1 when the launcher itself fails or some other process
+crashed while the run was reported ok.
 """
 
 from __future__ import annotations
@@ -402,6 +403,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                    help="supervisor: wait this long for the plant and every drone")
     p.add_argument("--step-timeout-s", type=float, default=2.0,
                    help="plant, lockstep: wall-clock wait for each drone's command")
+    p.add_argument("--lease-ms", type=float, default=None,
+                   help="liveliness lease of every process (ms, default theirs: 500): a peer "
+                        "silent this long is lost")
     n = p.add_argument_group("emulated hosts (root)")
     n.add_argument("--netns", action="store_true",
                    help="run every process in a network namespace of its own, joined by a "
@@ -725,6 +729,8 @@ class Launcher:
     def start_all(self, a, env, plant, drone, supervisor, scenario, ids, domain, out) -> None:
         logs = out / "logs"
         common = ["--domain", str(domain), "--log-level", a.log_level]
+        if a.lease_ms is not None:
+            common += ["--lease-ms", f"{a.lease_ms:g}"]
         if self.keystore is not None:
             common += ["--keystore", str(self.keystore)]
         self.start(Child("plant", self.wrap("plant", [str(plant), *common, "--step-timeout-s",

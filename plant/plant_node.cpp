@@ -85,6 +85,10 @@ void PlantNode::PublishStatus(shoal_PlantState state, const std::string& detail)
   s.state = state;
   s.misses = static_cast<std::int32_t>(misses_);
   s.rejected_samples = static_cast<std::int32_t>(rejects_.total());
+  s.realtime = clock_ == ClockMode::kRealtime;
+  s.rate_factor = rate_factor_;
+  s.drones_ever_lost = static_cast<std::int32_t>(
+      std::count_if(drones_.begin(), drones_.end(), [](const Drone& d) { return d.ever_lost; }));
   std::strncpy(s.detail, detail.c_str(), sizeof(s.detail) - 1);
   s.lost_drones = static_cast<std::int32_t>(
       std::count_if(drones_.begin(), drones_.end(), [](const Drone& d) { return d.lost; }));
@@ -219,7 +223,7 @@ bool PlantNode::FromItsDrone(dds::DroneSenders& senders, const dds_sample_info_t
 
 void PlantNode::MarkLost(Drone& d, const std::string& why) {
   if (d.lost) return;
-  d.lost = true;
+  d.lost = d.ever_lost = true;
   d.tau.setZero();  // a silent drone's thrusters time out
   if (d.awaited) {
     --awaited_;
@@ -300,7 +304,9 @@ void PlantNode::TakeInputs(std::uint64_t step) {
         continue;
       }
       Drone& d = drones_[idx];
-      if (d.lost) MarkBack(d);  // awaited again from the next step
+      // Back only once it flies: a restarted drone answers with zero-thrust
+      // (invalid) commands while it is disarmed, and stays lost until armed.
+      if (d.lost && c.valid) MarkBack(d);  // awaited again from the next step
       if (clock_ == ClockMode::kRealtime && d.published_wall_ns > 0 && c.step == step) {
         latencies_us_.push_back(static_cast<double>(now - d.published_wall_ns) * 1e-3);
       }

@@ -56,6 +56,7 @@ class PlantNode {
     bool thrust_timed_out = false;  // realtime: silent past thrust_timeout_s
     int thrust_timeouts = 0;        // how often in this run
     bool lost = false;
+    bool ever_lost = false;  // lost at least once in this run
     bool awaited = false;  // the current step waits for its answer
     int index = 0;  // in the world
     std::int64_t published_wall_ns = 0;
@@ -107,7 +108,7 @@ class PlantNode {
 
   std::atomic<bool> stop_{false};
   bool stop_requested_ = false;  // RunControl STOP for this run
-  bool supervisor_gone_ = false; // no GroundTruth reader matched (the supervisor is gone)
+  bool supervisor_gone_ = false; // the supervisor's RunControl writer lost its liveliness
   std::uint64_t run_id_ = 0;
   ClockMode clock_ = ClockMode::kLockstep;
   double rate_factor_ = 1.0;

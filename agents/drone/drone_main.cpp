@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
   app.add_option("--log-level", level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str();
-  app.add_option("--lease-ms", lease_ms, "liveliness lease of the status writer (ms)")
+  app.add_option("--lease-ms", lease_ms, "liveliness lease of every topic that has one (ms; the same on every process): a peer silent this long is lost")
       ->check(CLI::Range(10.0, 60000.0))
       ->capture_default_str();
   app.add_option("--match-timeout-s", opt.match_timeout_s,

@@ -74,6 +74,8 @@ void DroneNode::Wake() {
 
 void DroneNode::PublishStatus(shoal_DroneState state, const std::string& detail) {
   state_ = state;
+  if (&detail != &detail_) detail_ = detail;
+  last_status_ns_ = WallNs();
   shoal_DroneStatus s{};
   s.drone_id = opt_.id;
   s.run_id = run_id_;
@@ -113,13 +115,14 @@ bool DroneNode::Configure(const shoal_RunControl& rc) {
   started_ = armed_ = arm_requested_ = ready_to_arm_ = false;
   fresh_since_s_ = -1.0;
   plant_lost_ = supervisor_lost_ = false;
-  last_measurement_ns_ = 0;
+  last_measurement_ns_ = idle_since_ns_ = 0;
   realtime_ = rc.clock == shoal_CLOCK_REALTIME;
   rate_factor_ = rc.rate_factor > 0.0 && std::isfinite(rc.rate_factor) ? rc.rate_factor : 1.0;
   try {
     const Scenario s = LoadScenario(rc.scenario_path);
     ctrl_.emplace(MakeOnboardConfig(s, opt_.id));
     control_period_s_ = s.ControlPeriod();
+    steps_ = s.Steps();
     faults_ = s.faults;
   } catch (const std::exception& e) {
     spdlog::error("run {:#x}: cannot configure: {}", run_id_, e.what());
@@ -276,13 +279,11 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
       spdlog::info("step {}: disarmed, {}", wire.step, ready ? "ready to arm" : "waiting for data");
     }
   } else if (stale) {
-    SetFlightState(shoal_DRONE_STALE,
+    if (state_ != shoal_DRONE_STALE) SetFlightState(shoal_DRONE_STALE,
                    fmt::format("own-state data {:.3f} s old: zero thrust", out_.own_age_s));
-  } else if (fresh) {
-    std::string what = "fresh data again";
-    if (state_ == shoal_DRONE_FAILSAFE) what = "the plant is back";
-    if ((out_.mode & kModeSuccessor) && !(state_ == shoal_DRONE_RUNNING)) what += ", leading";
-    SetFlightState(shoal_DRONE_RUNNING, what);
+  } else if (fresh && state_ != shoal_DRONE_RUNNING) {
+    SetFlightState(shoal_DRONE_RUNNING,
+                   state_ == shoal_DRONE_FAILSAFE ? "the plant is back" : "fresh data again");
   }
   // Took over the lead (the leader was lost): said once, in the status.
   if ((out_.mode & kModeSuccessor) && armed_ && state_ == shoal_DRONE_RUNNING &&
@@ -391,7 +392,9 @@ void DroneNode::Watch() {
   // longer than a real one would be. In lockstep the run clock stops while
   // the plant waits, so data cannot age in run time (the own-state stamp
   // still can, through its channel; the plant's loss detection covers the rest).
-  if (realtime_ && armed_ && state_ == shoal_DRONE_RUNNING && last_measurement_ns_ > 0) {
+  const bool last_step_done = steps_ > 0 && last_step_ + 1 >= steps_;  // the run is over
+  if (realtime_ && armed_ && state_ == shoal_DRONE_RUNNING && last_measurement_ns_ > 0 &&
+      measurements_ > 0 && !last_step_done) {
     const double limit_s = faults_.stale_after_periods * control_period_s_ / std::min(rate_factor_, 1.0);
     const double age_s = static_cast<double>(WallNs() - last_measurement_ns_) * 1e-9;
     if (age_s > limit_s) {
@@ -429,8 +432,12 @@ int DroneNode::Run() {
     if (done_) break;
     Watch();
     if (InRun()) {
-      if (last_measurement_ns_ == 0) last_measurement_ns_ = WallNs();
-      const double idle_s = static_cast<double>(WallNs() - last_measurement_ns_) * 1e-9;
+      // A heartbeat: the current state once a second, so the supervisor
+      // hears a drone that stalled and resumed without a change of state.
+      if (WallNs() - last_status_ns_ > 1'000'000'000) PublishStatus(state_, detail_);
+      if (idle_since_ns_ == 0) idle_since_ns_ = WallNs();
+      const std::int64_t since = std::max(idle_since_ns_, last_measurement_ns_);
+      const double idle_s = static_cast<double>(WallNs() - since) * 1e-9;
       if (idle_s > opt_.idle_timeout_s) {
         spdlog::error(
             "run {:#x}: no measurement for {:.1f} s after step {}: plant or run gone, "

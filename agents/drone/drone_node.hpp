@@ -120,6 +120,10 @@ class DroneNode {
   std::uint64_t measurements_ = 0;          // used in this run
   std::uint64_t ignored_run_id_ = 0;        // last CONFIGURE ignored while running
   std::int64_t last_measurement_ns_ = 0;    // wall clock of the last measurement
+  std::int64_t idle_since_ns_ = 0;          // wall clock the run began for this process
+  std::int64_t last_status_ns_ = 0;         // wall clock of the last DroneStatus
+  std::string detail_;                      // of the last DroneStatus
+  std::uint64_t steps_ = 0;                 // of the run
   std::uint64_t foreign_measurements_ = 0;  // for another drone id, ignored
   Measurement m_;
   OnboardOutput out_;

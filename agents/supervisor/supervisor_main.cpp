@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   app.add_option("--plot", opt.plot_script, "python script that draws the figures into the run folder");
   app.add_option("--log-level", level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str();
-  app.add_option("--lease-ms", lease_ms, "liveliness lease of the status readers (ms)")
+  app.add_option("--lease-ms", lease_ms, "liveliness lease of every topic that has one (ms; the same on every process): a peer silent this long is lost")
       ->check(CLI::Range(10.0, 60000.0))
       ->capture_default_str();
   app.add_flag("--no-progress", no_progress, "no progress line on stderr");

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "app/process.hpp"
+#include "control/onboard_controller.hpp"
 #include "sim/harness.hpp"
 
 namespace shoal::app {
@@ -193,12 +194,10 @@ void SupervisorNode::TakeStatus() {
       if (s.state == shoal_DRONE_FAILSAFE && failsafe_reported_.insert(s.drone_id).second) {
         metrics_.AddFailsafe();
       }
-      if (detail_changed && std::strstr(s.detail, "took over the reference") != nullptr &&
-          leading_ != s.drone_id) {
-        Event(fmt::format("hand-over: drone {} leads in place of drone {}", s.drone_id, leading_));
-        leading_ = s.drone_id;
-        ++handovers_;
-        degraded_ = true;
+      // Done before the STOP (a signal to the drone alone): gone from the run.
+      if (s.state == shoal_DRONE_DONE && prev != shoal_DRONE_DONE && started_ && !stop_sent_) {
+        Event(fmt::format("drone {} left the run before its end ({})", s.drone_id, s.detail));
+        DroneLost(s.drone_id);
       }
       MaybeArm(s);
     }
@@ -302,6 +301,9 @@ bool SupervisorNode::WaitAttach() {
         run_id_ = ps[i].run_id;
         attached_at_step_ = ps[i].step;
         plant_ = ps[i];
+        // The run's clock, as the plant runs it (not this command line's).
+        scenario_.clock = ps[i].realtime ? ClockMode::kRealtime : ClockMode::kLockstep;
+        if (ps[i].realtime && ps[i].rate_factor > 0.0) opt_.rate_factor = ps[i].rate_factor;
       }
     }
     if (plant_) {
@@ -497,6 +499,19 @@ void SupervisorNode::Emit(std::uint64_t step, StepRecord& r) {
     d.s = row.out.terms.s;
     d.formation_scale = row.out.formation_scale;
     d.detour_active = row.out.detour_active;
+    // Who leads, from the telemetry (reliable, deep): a successor's rows
+    // carry the successor bit while it leads.
+    const bool successor_leads = (row.out.mode & kModeSuccessor) != 0;
+    if (successor_leads && leading_ != d.id) {
+      Event(fmt::format("hand-over: drone {} leads in place of drone {}", d.id, leading_));
+      leading_ = d.id;
+      ++handovers_;
+      degraded_ = true;
+    } else if (!successor_leads && leading_ == d.id && static_cast<int>(i) != leader_index_) {
+      leading_ = scenario_.LeaderId();
+      Event(fmt::format("hand-over: drone {} leads again in place of drone {}", leading_, d.id));
+      ++handovers_;
+    }
     if (static_cast<int>(i) == leader_index_) {
       if (row.out.detour_active != leader_detour_) {
         Event(row.out.detour_active ? "leader: obstacle detour begins" : "leader: detour ends");
@@ -517,7 +532,12 @@ void SupervisorNode::Flush(bool all) {
   while (!pending_.empty()) {
     auto it = pending_.begin();
     StepRecord& r = it->second;
-    const bool complete = r.has_truth && r.n_rows == static_cast<int>(r.rows.size());
+    // A lost drone's telemetry is not waited for.
+    int not_expected = 0;
+    for (int id : lost_) {
+      if (!r.rows[static_cast<size_t>(index_of_.at(id))]) ++not_expected;
+    }
+    const bool complete = r.has_truth && r.n_rows + not_expected == static_cast<int>(r.rows.size());
     const bool stale = any_truth_ && last_truth_step_ > it->first &&
                        WallNs() - r.first_seen_ns > kJoinWaitNs;
     if (!complete && !stale && !all) break;
@@ -550,6 +570,7 @@ void SupervisorNode::Progress(bool final_line) {
 }
 
 int SupervisorNode::Finish(int code, const std::string& reason) {
+  stop_sent_ = true;
   WriteRunControl(shoal_RUN_STOP);
   Flush(true);
   csv_->Flush();
@@ -614,6 +635,9 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   // and the rest flew on without a collision, it is degraded.
   int final_code = code;
   std::string final_reason = reason;
+  // The plant's count: drones it lost that this supervisor did not see go
+  // (they left before it attached, or came back before it noticed).
+  if (plant_ && plant_->drones_ever_lost > 0) degraded_ = true;
   const std::vector<int> cut_off = CutOffFromReference(scenario_, lost_);
   if (final_code == 0 && (degraded_ || rejoins_ > 0 || returns_ > 0)) {
     if (!cut_off.empty()) {
@@ -676,6 +700,7 @@ int SupervisorNode::Run() {
     WriteRunControl(shoal_RUN_START);
     Event("start");
   }
+  started_ = true;
   wall_start_ns_ = WallNs();
   last_truth_wall_ns_ = WallNs();
   std::int64_t last_progress = WallNs();

@@ -153,10 +153,11 @@ class SupervisorNode {
   long rejoins_ = 0, handovers_ = 0;
   long returns_ = 0;  // drones lost then heard again from the same process
   bool degraded_ = false;
+  bool started_ = false, stop_sent_ = false;
   std::uint64_t attached_at_step_ = 0;
+  dds::Topic<shoal_ArmCommand> t_arm_;  // before its writers: deleted after them
   std::vector<std::unique_ptr<dds::Publisher>> arm_pubs_;
   std::vector<std::unique_ptr<dds::Writer<shoal_ArmCommand>>> arm_writers_;  // by scenario index
-  dds::Topic<shoal_ArmCommand> t_arm_;
 };
 
 }  // namespace shoal::app

@@ -172,16 +172,16 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
   if (leads && !cfg_.leader) out.mode |= kModeSuccessor;
 
   // Own state older than the stale limit: no command can be trusted. Zero
-  // thrust, every adaptive law frozen, until fresh data returns.
+  // thrust and every adaptive law frozen until fresh data returns; camera
+  // observations and acoustic messages are still taken in, and the stale
+  // own sample is not recorded (dead reckoning spans the gap with the last
+  // fresh velocity).
   out.own_age_s = m.t_s - m.own_stamp_s;
-  if (!std::isfinite(out.own_age_s) || out.own_age_s > cfg_.stale_after_s + 1e-9) {
-    out.mode |= kModeStale;
-    out.formation_scale = scale_.value();
-    return;
-  }
+  const bool stale = !std::isfinite(out.own_age_s) || out.own_age_s > cfg_.stale_after_s + 1e-9;
+  if (stale) out.mode |= kModeStale;
 
   // Own state: dead-reckon with the previous step's velocity, then record.
-  if (std::isfinite(m.t_s) && std::isfinite(m.psi) && m.nu.allFinite()) {
+  if (!stale && std::isfinite(m.t_s) && std::isfinite(m.psi) && m.nu.allFinite()) {
     if (now_.t >= 0.0) now_.p_odo += (m.t_s - now_.t) * now_.v_n;
     now_.t = m.t_s;
     now_.psi = m.psi;
@@ -319,6 +319,7 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
   }
   if (detour_.active) out.mode |= kModeDetour;
   out.detour_active = detour_.active;
+  if (stale) return;  // zero output, laws frozen
 
   ControllerInput in;
   in.t_s = m.t_s;

@@ -103,7 +103,7 @@ struct OnboardSpec {
 
 /// What the swarm does when a process dies or its data goes bad (README,
 /// "Faults and failsafes"). Detection itself is DDS liveliness, a process
-/// option (--liveliness-lease-ms): it must be fixed before a run is known.
+/// option (--lease-ms): it must be fixed before a run is known.
 struct FaultSpec {
   /// A drone whose own-state data is older than this many control periods
   /// commands zero thrust and reports STALE until fresh data returns.

@@ -116,6 +116,14 @@ class ShoalTestCase(unittest.TestCase):
         return (self.out / name).read_text(errors="replace")
 
 
+# Byte-identity tests compare a lockstep run with the harness: a process
+# descheduled for longer than the liveliness lease (500 ms by default) on a
+# loaded 2-core machine would be lost and come back, and the flight would
+# differ. A lease beyond the plant's 2 s step time-out keeps the old
+# tolerance there; the fault tests use the default lease.
+LONG_LEASE = ("--lease-ms", "3000")
+
+
 def summary(run: Path) -> dict:
     with open(run / "summary.json") as f:
         return json.load(f)

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import yaml
 
-from shoal_system import SCENARIOS, SOURCE, ShoalTestCase, summary
+from shoal_system import LONG_LEASE, SCENARIOS, SOURCE, ShoalTestCase, summary
 
 COMPOSE = SOURCE / "deploy" / "compose.py"
 IMAGE = "shoal:latest"
@@ -175,7 +175,8 @@ class ComposeSwarm(ShoalTestCase):
             podman("network", "rm", "-f", n)
 
     def test_three_drone_swarm_flies_like_the_local_run(self) -> None:
-        folder, project = self.run_swarm(SCENARIOS / "paper-complete.yaml", "test-swarm-3")
+        folder, project = self.run_swarm(SCENARIOS / "paper-complete.yaml", "test-swarm-3",
+                                         *LONG_LEASE)
         r = compose("run", folder, "--quiet")
         self.assertEqual(r.returncode, 0, r.stderr)
         run = folder / "runs" / "paper-complete"
@@ -195,6 +196,7 @@ class ComposeSwarm(ShoalTestCase):
 
     def test_a_secure_swarm_flies_like_the_plain_one(self) -> None:
         folder, project = self.run_swarm(SCENARIOS / "paper-formation.yaml", "test-swarm-sec",
+                                         *LONG_LEASE,
                                          "--secure")
         r = compose("run", folder, "--quiet", "--no-plot")
         self.assertEqual(r.returncode, 0, r.stderr)
@@ -208,7 +210,8 @@ class ComposeSwarm(ShoalTestCase):
         self.assertEqual(self.left_behind(project), [])
 
     def test_ten_drone_swarm_from_a_generated_file(self) -> None:
-        folder, project = self.run_swarm(SCENARIOS / "wedge-10.yaml", "test-swarm-10")
+        folder, project = self.run_swarm(SCENARIOS / "wedge-10.yaml", "test-swarm-10",
+                                         *LONG_LEASE)
         r = compose("run", folder, "--quiet", "--no-plot")
         self.assertEqual(r.returncode, 0, r.stderr)
         s = summary(folder / "runs" / "wedge-10")

@@ -11,8 +11,8 @@ import sys
 import time
 import unittest
 
-from shoal_system import (LAUNCHER, SCENARIOS, ShoalTestCase, alive_pids, pair_distances,
-                          summary)
+from shoal_system import (LAUNCHER, LONG_LEASE, SCENARIOS, ShoalTestCase, alive_pids,
+                          pair_distances, summary)
 
 COMPLETE = SCENARIOS / "paper-complete.yaml"
 SIDE_M = 10.0  # the paper triangle's side
@@ -129,7 +129,7 @@ class LargeSwarm(ShoalTestCase):
                             "--drones", "30", "--shape", "grid", "--duration", "30", "--out",
                             str(scenario)], capture_output=True, text=True, check=False)
         self.assertEqual(r.returncode, 0, r.stderr)
-        run = self.launch(scenario, self.out / "run", timeout=240)
+        run = self.launch(scenario, self.out / "run", *LONG_LEASE, timeout=240)
         self.assertEqual(run.returncode, 0, run.stderr)
         self.harness(scenario, self.out / "harness")
         s, h = summary(self.out / "run"), summary(self.out / "harness")

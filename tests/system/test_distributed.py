@@ -7,8 +7,8 @@ import json
 import os
 import unittest
 
-from shoal_system import (SCENARIOS, ShoalTestCase, pair_distances, scenario_variant,
-                          summary)
+from shoal_system import (LONG_LEASE, SCENARIOS, ShoalTestCase, pair_distances,
+                          scenario_variant, summary)
 
 COMPLETE = SCENARIOS / "paper-complete.yaml"
 FORMATION = SCENARIOS / "paper-formation.yaml"
@@ -47,7 +47,7 @@ class MissionOutcomes:
 
 class Lockstep(ShoalTestCase, MissionOutcomes):
     def test_complete_mission_matches_the_harness(self) -> None:
-        r = self.launch(COMPLETE, self.out / "distributed")
+        r = self.launch(COMPLETE, self.out / "distributed", *LONG_LEASE)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         self.harness(COMPLETE, self.out / "harness")
         # Same sampled-data loop, same numbers: the files are byte-identical
@@ -74,7 +74,7 @@ class Lockstep(ShoalTestCase, MissionOutcomes):
             })
         runs = {}
         for name, seed in (("a", 7), ("b", 7), ("c", 8)):
-            r = self.launch(variant(seed), self.out / name)
+            r = self.launch(variant(seed), self.out / name, *LONG_LEASE)
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
             runs[name] = (self.out / name / "telemetry.csv").read_bytes()
         self.assertGreater(len(runs["a"]), 1000)

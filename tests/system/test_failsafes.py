@@ -33,8 +33,9 @@ def time_of_day(t: float) -> float:
     return d.hour * 3600 + d.minute * 60 + d.second + d.microsecond * 1e-6
 
 
-def logged_at(path: Path, text: str) -> float | None:
-    """Wall-clock time of day (s) of the first log line containing `text`."""
+def logged_at(path: Path, text: str, since: float | None = None) -> float | None:
+    """Wall-clock time of day (s) of the first log line containing `text`
+    (at or after the time of day `since`, when given)."""
     if not path.is_file():
         return None
     for line in path.read_text(errors="replace").splitlines():
@@ -42,7 +43,10 @@ def logged_at(path: Path, text: str) -> float | None:
             m = STAMP.match(line)
             if m:
                 h, mi, s, ms = (int(g) for g in m.groups())
-                return h * 3600 + mi * 60 + s + ms * 1e-3
+                at = h * 3600 + mi * 60 + s + ms * 1e-3
+                # After `since` (modulo midnight; the log has ms resolution).
+                if since is None or (at - since + 0.001) % 86400.0 < 43200.0:
+                    return at
     return None
 
 
@@ -148,11 +152,13 @@ class Failsafes(ShoalTestCase):
     def test_the_leader_killed_hands_over_to_its_successor(self) -> None:
         run = self.out / "run"
         # The dead leader's hull lies ahead of the formation: the sonar reports
-        # it and the successor's detour takes the formation around it.
+        # it to the successor, whose detour may take the formation around it;
+        # the followers' collision avoidance keeps them off it.
         with_detour = scenario_variant(FORMATION_CA, self.out / "detour.yaml", {
             "obstacle_avoidance:":
             "obstacle_avoidance: {enabled: true, r_in: 12, clearance: 3.3, ramp_length: 6}"})
-        scenario = with_faults(with_detour, self.out / "succession.yaml", "{leader_successors: [2]}")
+        scenario = with_faults(with_detour, self.out / "succession.yaml",
+                               "{leader_successors: [2]}")
         drones = self.start_all()
         # Realtime x10, killed at about t = 34 s: the hull is then left right
         # in front of drone 3's slot (the hardest case for the followers).
@@ -275,7 +281,8 @@ class Failsafes(ShoalTestCase):
         plant_seen = after(t_kill, logged_at(self.out / "plant.log", "the supervisor is gone"))
         print(f"killed supervisor: the plant knew after {plant_seen:.3f} s")
         self.assertLess(plant_seen, DETECT_BOUND_S)
-        self.assertIn("its run control lost liveliness): the run goes on", self.read_log("plant.log"))
+        self.assertIn("its run control lost liveliness): the run goes on",
+                      self.read_log("plant.log"))
         s = self.assert_run_folder(self.out / "attached", 3)
         self.assertEqual(s["result"], "ok", s["reason"])
         self.assertGreater(s["attached_at_step"], 0)
@@ -330,25 +337,31 @@ class Failsafes(ShoalTestCase):
         sup = self.supervisor(scenario, run, "--clock", "realtime")
         self.started(run)
         time.sleep(3.0)
-        plant.send_signal(signal.SIGSTOP)
         t_stop = time_of_day(time.time())
-        time.sleep(0.3)  # shorter than the lease: stale, not lost
+        plant.send_signal(signal.SIGSTOP)
+        time.sleep(0.2)  # well inside the 500 ms lease: stale, not lost
         plant.send_signal(signal.SIGCONT)
         self.assertEqual(self.wait(sup, 60), 0, self.read_log("supervisor.log"))
         worst = 0.0
         for i in drones:
-            seen = after(t_stop, logged_at(self.out / f"drone-{i}.log", "no measurement for"))
+            seen = after(t_stop, logged_at(self.out / f"drone-{i}.log", "no measurement for",
+                                           since=t_stop))
             worst = max(worst, seen)
-            log = self.read_log(f"drone-{i}.log")
-            self.assertIn("fresh data again", log.split("no measurement for", 1)[1])
+            back = logged_at(self.out / f"drone-{i}.log", "fresh data again", since=t_stop + seen)
+            self.assertIsNotNone(back, f"drone {i} never resumed")
         print(f"\nstalled plant: every drone stale after <= {worst:.3f} s (limit 3 periods, "
               f"0.030 s)")
         self.assertLess(worst, 0.25)
         s = self.assert_run_folder(run, 3)
         self.assertEqual(s["result"], "ok", s["reason"])
         self.assertEqual(s["collisions"], 0)
+        # The summary's events: each drone STALE at the stall (about 3 s into
+        # the run), then RUNNING again.
         for i in drones:
-            self.event(s, f"drone {i}: STALE (no measurement for")
+            stale = [e for e in s["events"]
+                     if e["what"].startswith(f"drone {i}: STALE (no measurement for")]
+            self.assertTrue(any(2.0 < e["t_s"] < 6.0 for e in stale), stale)
+            self.event(s, f"drone {i}: RUNNING (fresh data again)")
 
 
 if __name__ == "__main__":

@@ -12,7 +12,7 @@ import sys
 import time
 import unittest
 
-from shoal_system import LAUNCHER, SCENARIOS, SOURCE, ShoalTestCase, summary
+from shoal_system import LAUNCHER, LONG_LEASE, SCENARIOS, SOURCE, ShoalTestCase, summary
 
 sys.path.insert(0, str(SOURCE / "deploy"))
 import netns  # noqa: E402  (deploy/netns.py)
@@ -43,7 +43,7 @@ class EmulatedHosts(ShoalTestCase):
                                     shallow=False), "not the harness's flight")
 
     def test_lockstep_across_hosts_with_multicast_discovery(self) -> None:
-        r = self.launch_ns(self.out / "run")
+        r = self.launch_ns(self.out / "run", *LONG_LEASE)
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn(f"5 emulated hosts (network namespaces shoal-{self.tag}-*, 10.77.0.0/24), "
                       "multicast discovery", r.stderr)
@@ -51,7 +51,7 @@ class EmulatedHosts(ShoalTestCase):
         self.assert_same_flight_as_harness(self.out / "run")
 
     def test_lockstep_across_hosts_with_unicast_discovery(self) -> None:
-        r = self.launch_ns(self.out / "run", "--discovery", "unicast")
+        r = self.launch_ns(self.out / "run", "--discovery", "unicast", *LONG_LEASE)
         self.assertEqual(r.returncode, 0, r.stderr)
         xml = (self.out / "run" / "logs" / "cyclonedds-unicast.xml").read_text()
         self.assertIn("<AllowMulticast>false</AllowMulticast>", xml)
@@ -60,7 +60,7 @@ class EmulatedHosts(ShoalTestCase):
         self.assert_same_flight_as_harness(self.out / "run")
 
     def test_secure_lockstep_across_hosts_with_unicast_discovery(self) -> None:
-        r = self.launch_ns(self.out / "run", "--discovery", "unicast", "--secure")
+        r = self.launch_ns(self.out / "run", "--discovery", "unicast", "--secure", *LONG_LEASE)
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn("with DDS Security", r.stderr)
         self.assert_same_flight_as_harness(self.out / "run")
