@@ -4,6 +4,7 @@
 # (listed at the top of dds_test.cpp), so ctest -j can run them at once, and
 # other test folders must not use this range.
 shoal_unit_test(dds_test SOURCES dds_test.cpp LIBS shoal_dds)
+shoal_unit_test(rejects_test SOURCES rejects_test.cpp LIBS shoal_dds)
 
 # The 10,000-sample memory test again under valgrind: any leak (definite,
 # indirect or possible) or memory error fails. It runs on its own domain id
