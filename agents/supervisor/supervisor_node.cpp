@@ -25,6 +25,10 @@ constexpr dds_attach_t kTruth = 1, kTel = 2, kDroneStatus = 3, kPlantStatus = 4;
 /// of steps per second, and a sample repaired by a DDS retransmission arrives
 /// tens of milliseconds late.
 constexpr std::int64_t kJoinWaitNs = 2'000'000'000;
+/// After the plant's liveliness is lost, how long (wall clock) the run waits
+/// for it to speak again before it ends: a machine that stalls every process
+/// for longer than the lease must not end a run whose plant is alive.
+constexpr std::int64_t kPlantLossGraceNs = 1'000'000'000;
 
 std::uint64_t NewRunId() {
   std::random_device rd;
@@ -209,13 +213,23 @@ void SupervisorNode::TakeStatus() {
       if (!info.valid_data) {
         if (info.instance_state != DDS_ALIVE_INSTANCE_STATE && !plant_done_ &&
             !plant_interrupted_) {
-          plant_error_ = true;
           plant_detail_ = "the plant lost liveliness (process gone?)";
           Event(plant_detail_);
+          if (started_) {
+            // Gone, or stalled with the whole machine: wait a grace period
+            // for it to speak again before the run ends.
+            if (plant_lost_ns_ == 0) plant_lost_ns_ = WallNs();
+          } else {
+            plant_error_ = true;
+          }
         }
         continue;
       }
       const shoal_PlantStatus& s = ps[i];
+      if (plant_lost_ns_ != 0 && s.run_id == run_id_) {
+        plant_lost_ns_ = 0;
+        Event("the plant is back (it stalled)");
+      }
       if (s.run_id != run_id_) {
         plant_seen_ = true;  // alive: idle, or busy with another run
         continue;
@@ -715,6 +729,14 @@ int SupervisorNode::Run() {
     if (opt_.progress && static_cast<double>(WallNs() - last_progress) * 1e-9 > progress_period_s) {
       last_progress = WallNs();
       Progress(false);
+    }
+    if (plant_lost_ns_ != 0) {
+      if (last_truth_wall_ns_ > plant_lost_ns_) {
+        plant_lost_ns_ = 0;
+        Event("the plant is back (it stalled)");
+      } else if (WallNs() - plant_lost_ns_ > kPlantLossGraceNs) {
+        plant_error_ = true;  // plant_detail_ says why
+      }
     }
     if (plant_error_ || plant_interrupted_ || !metrics_.divergence().empty()) break;
     if (plant_done_) {

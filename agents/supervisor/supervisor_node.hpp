@@ -124,6 +124,7 @@ class SupervisorNode {
   std::optional<shoal_PlantStatus> plant_;
   bool plant_done_ = false, plant_error_ = false;
   bool plant_interrupted_ = false;  // the plant reported PLANT_INTERRUPTED
+  std::int64_t plant_lost_ns_ = 0;  // wall clock its liveliness was lost (0: alive)
   std::string plant_detail_;
   std::map<std::uint64_t, StepRecord> pending_;
   std::uint64_t next_emit_ = 0;
