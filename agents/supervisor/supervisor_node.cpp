@@ -86,6 +86,7 @@ SupervisorNode::SupervisorNode(const SupervisorOptions& o)
       dstatus_cond_(dstatus_),
       pstatus_cond_(pstatus_),
       t_arm_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}) {
+  created_ns_ = WallNs();
   for (size_t k = 0; k < scenario_.vehicles.size(); ++k) {
     index_of_[scenario_.vehicles[k].id] = static_cast<int>(k);
     if (scenario_.vehicles[k].leader) leader_index_ = static_cast<int>(k);
@@ -121,7 +122,7 @@ void SupervisorNode::Event(const std::string& what) {
   events_ << fmt::format("{:10.3f} {}\n", t, what);
   events_.flush();
   if (event_log_.size() < 1000) {
-    event_log_.push_back({t, static_cast<double>(WallNs() - wall_start_ns_) * 1e-9, what});
+    event_log_.push_back({t, static_cast<double>(WallNs() - created_ns_) * 1e-9, what});
   }
   spdlog::info("{}", what);
 }

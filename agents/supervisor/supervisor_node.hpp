@@ -147,6 +147,7 @@ class SupervisorNode {
     std::string what;
   };
   std::vector<EventRecord> event_log_;
+  std::int64_t created_ns_ = 0;  // wall clock the supervisor started: the events' origin
   std::vector<int> lost_;                          // ascending
   std::map<int, std::uint64_t> incarnation_;       // drone id -> its process's incarnation
   std::map<int, std::uint64_t> armed_incarnation_; // the incarnation last armed
