@@ -641,6 +641,10 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
                  {"returns", returns_},
                  {"leader", leading_},
                  {"cut_off_from_reference", CutOffFromReference(scenario_, lost_)}};
+  nlohmann::json fragile = nlohmann::json::array();
+  for (const SinglePointOfFailure& w : SinglePointsOfFailure(scenario_))
+    fragile.push_back({{"lost", w.lost}, {"cut_off", w.cut_off}});
+  s["faults"]["single_points_of_failure"] = fragile;
   if (opt_.attach) s["attached_at_step"] = attached_at_step_;
   nlohmann::json events = nlohmann::json::array();
   for (const EventRecord& e : event_log_) events.push_back({{"t_s", e.t_s}, {"wall_s", e.wall_s}, {"what", e.what}});
@@ -707,6 +711,13 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
 
 int SupervisorNode::Run() {
   wall_start_ns_ = WallNs();
+  // A valid but fragile sensing graph: say who would be cut off by one loss.
+  for (const SinglePointOfFailure& w : SinglePointsOfFailure(scenario_)) {
+    Event(fmt::format("graph: losing drone {} would cut drone(s) {} off from the reference{}",
+                      w.lost, fmt::join(w.cut_off, ", "),
+                      w.lost == scenario_.LeaderId() ? " (faults.leader_successors can take over)"
+                                                     : ""));
+  }
   if (opt_.attach) {
     if (!WaitAttach()) return Finish(stop_ ? 130 : 3, stop_ ? "interrupted" : not_ready_);
     Event("recording");

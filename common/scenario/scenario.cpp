@@ -928,7 +928,20 @@ std::vector<int> CutOffFromReference(const Scenario& s, const std::vector<int>& 
   std::vector<int> cut_off;
   for (const VehicleSpec& v : s.vehicles)
     if (!is_lost(v.id) && !reached.count(v.id)) cut_off.push_back(v.id);
+  std::sort(cut_off.begin(), cut_off.end());  // ascending, whatever the vehicles' order
   return cut_off;
+}
+
+std::vector<SinglePointOfFailure> SinglePointsOfFailure(const Scenario& s) {
+  std::vector<SinglePointOfFailure> out;
+  std::vector<VehicleSpec> sorted = s.vehicles;
+  std::sort(sorted.begin(), sorted.end(),
+            [](const VehicleSpec& a, const VehicleSpec& b) { return a.id < b.id; });
+  for (const VehicleSpec& v : sorted) {
+    std::vector<int> cut = CutOffFromReference(s, {v.id});
+    if (!cut.empty()) out.push_back({v.id, std::move(cut)});
+  }
+  return out;
 }
 
 int Scenario::LeaderId() const {

@@ -165,6 +165,17 @@ struct Scenario {
 /// ActiveLeader) senses it; ascending. Every live vehicle when no leader is left.
 std::vector<int> CutOffFromReference(const Scenario& s, const std::vector<int>& lost);
 
+/// A vehicle whose loss alone would cut others off from the reference.
+struct SinglePointOfFailure {
+  int lost = 0;
+  std::vector<int> cut_off;  ///< ascending
+};
+
+/// The sensing graph's single points of failure, by vehicle id (the leader
+/// is one unless faults.leader_successors can take over): a weakly connected
+/// graph, valid but fragile.
+std::vector<SinglePointOfFailure> SinglePointsOfFailure(const Scenario& s);
+
 /// Loads and validates a scenario file. Throws ScenarioError naming the file,
 /// the line and the field for: a missing file, YAML syntax errors, unknown
 /// keys, wrong types, non-finite or out-of-range numbers, d_in >= d_out,

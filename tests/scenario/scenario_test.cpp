@@ -751,4 +751,34 @@ TEST_CASE("MakeOnboardConfig passes the faults section on", "[scenario][faults]"
   CHECK(d.successors.empty());
   CHECK(d.waypoints.empty());
 }
+TEST_CASE("SinglePointsOfFailure: the vehicles whose loss alone cuts others off",
+          "[scenario][faults]") {
+  const Scenario paper = ParseScenario(kPaper, kOrigin);
+  // Without a successor the leader is one; 2 and 3 each see the leader.
+  const std::vector<SinglePointOfFailure> p = SinglePointsOfFailure(paper);
+  REQUIRE(p.size() == 1);
+  CHECK(p[0].lost == 1);
+  CHECK(p[0].cut_off == std::vector<int>{2, 3});
+  // A successor removes it.
+  CHECK(SinglePointsOfFailure(
+            ParseScenario(kPaper + "faults: {leader_successors: [2]}\n", kOrigin))
+            .empty());
+
+  // A chain 1 <- 2 <- 3 <- 4 with successor 2: losing 1 is covered, losing
+  // 2 cuts 3 and 4 off, losing 3 cuts 4 off.
+  const Scenario chain = ParseScenario(
+      "name: chain\n"
+      "vehicles: [{id: 4}, {id: 1, leader: true}, {id: 3}, {id: 2}]\n"
+      "graph: {reference: [1], senses: {2: [1], 3: [2], 4: [3]}}\n"
+      "reference: {waypoints: [[0, 0], [10, 0]]}\n"
+      "faults: {leader_successors: [2]}\n",
+      kOrigin);
+  const std::vector<SinglePointOfFailure> c = SinglePointsOfFailure(chain);
+  REQUIRE(c.size() == 2);  // by id, whatever the order of the vehicles
+  CHECK(c[0].lost == 2);
+  CHECK(c[0].cut_off == std::vector<int>{3, 4});
+  CHECK(c[1].lost == 3);
+  CHECK(c[1].cut_off == std::vector<int>{4});
+}
+
 }  // namespace shoal
