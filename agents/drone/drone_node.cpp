@@ -316,6 +316,8 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
     c.tau_y = out_.tau[1];
     c.tau_n = out_.tau[2];
     c.tau_z = out_.tau_z;
+  } else {
+    ctrl_->WithholdLastCommand();  // zero thrust went out, not the law's command
   }
   // Not valid: zero thrust at once (stale, rejected, disarmed).
   c.valid = thrust && (out_.mode & kModeInvalidInput) == 0;

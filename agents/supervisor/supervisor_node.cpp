@@ -525,6 +525,8 @@ void SupervisorNode::Emit(std::uint64_t step, StepRecord& r) {
     row.tau_applied_z = r.tau_applied_z[i];
     csv_->Write(row);
     d.tau_cmd = row.out.tau;
+    d.tau_applied = row.tau_applied;
+    d.e_psi = row.out.terms.e[2];
     d.c = row.out.terms.c;
     d.w_norm = row.out.terms.w_norm;
     d.s = row.out.terms.s;

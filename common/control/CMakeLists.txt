@@ -9,6 +9,7 @@ add_library(shoal_control STATIC
   reference_path.cpp
   obstacle_detour.cpp
   dannc_controller.cpp
+  own_state_predictor.cpp
   onboard_controller.cpp)
 target_include_directories(shoal_control PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(shoal_control PUBLIC shoal_model Eigen3::Eigen)

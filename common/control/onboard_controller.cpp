@@ -10,6 +10,10 @@ namespace {
 
 /// Sonar contacts faster than this (NED, m/s) are moving obstacles.
 constexpr double kMovingObstacleMps = 0.05;
+/// A sonar hull this close to a vehicle in view (m) is that vehicle: about
+/// twice the BlueROV's length, well above the camera's and sonar's errors
+/// and well below any spacing a formation keeps.
+constexpr double kSameVehicleM = 1.0;
 
 }  // namespace
 
@@ -58,6 +62,7 @@ OnboardController::OnboardController(const OnboardConfig& config)
     : cfg_((config.Validate(), config)),
       ctrl_(config.controller, config.collision_avoidance, config.mass_diag,
             config.obstacle_repulsion),
+      own_predictor_(config.own_model),
       scale_(config.formation_params.scale_rate),
       heave_gains_(ComputeHeaveGains(config.heave.mass_z, config.heave.q_z, config.heave.q_w)) {
   if (cfg_.waypoints.size() >= 2) path_.emplace(cfg_.waypoints, cfg_.speed_mps, cfg_.corner_radius_m);
@@ -67,7 +72,7 @@ OnboardController::OnboardController(const OnboardConfig& config)
     cfg_.schedule = FormationSchedule(std::move(fixed), {});
   }
   self_ = MemberIndex(cfg_.id);
-  n_tracks_ = static_cast<int>(cfg_.senses.size());
+  n_graph_ = n_tracks_ = static_cast<int>(cfg_.senses.size());
   for (int k = 0; k < n_tracks_; ++k) {
     tracks_[k].id = cfg_.senses[k];
     tracks_[k].member = MemberIndex(cfg_.senses[k]);
@@ -76,9 +81,11 @@ OnboardController::OnboardController(const OnboardConfig& config)
 
 void OnboardController::Reset() {
   ctrl_.Reset();
+  own_predictor_.Reset();
   scale_ = FormationScale(cfg_.formation_params.scale_rate);
   detour_ = Detour{};
   n_handled_ = 0;
+  n_tracks_ = n_graph_;
   for (int k = 0; k < n_tracks_; ++k) tracks_[k].valid = false;
   own_.fill(OwnSample{});
   now_ = OwnSample{};
@@ -99,6 +106,28 @@ int OnboardController::MemberIndex(int id) const {
   return -1;
 }
 
+OnboardController::Track* OnboardController::FindTrack(int id) {
+  if (id == cfg_.id) return nullptr;
+  for (int t = 0; t < n_tracks_; ++t)
+    if (tracks_[t].id == id) return &tracks_[t];
+  // A vehicle outside the graph: tracked for avoidance only. When the table
+  // is full, the stalest of these gives its place up.
+  int slot = n_tracks_;
+  if (slot == kMaxNeighbours) {
+    slot = -1;
+    for (int t = n_graph_; t < n_tracks_; ++t)
+      if (slot < 0 || !tracks_[t].valid || tracks_[t].stamp < tracks_[slot].stamp) slot = t;
+    if (slot < 0) return nullptr;  // every place is a graph neighbour's
+  } else {
+    ++n_tracks_;
+  }
+  Track& tr = tracks_[slot];
+  tr = Track{};
+  tr.id = id;
+  tr.member = MemberIndex(id);
+  return &tr;
+}
+
 const OnboardController::OwnSample& OnboardController::OwnAt(double t) const {
   // Newest sample at or before t; the history covers the last 256 steps.
   const OwnSample* best = &now_;
@@ -112,7 +141,7 @@ const OnboardController::OwnSample& OnboardController::OwnAt(double t) const {
   return *best;
 }
 
-void OnboardController::UpdateLeaderFormation(const Measurement& m) {
+void OnboardController::UpdateLeaderFormation(const Measurement& m, double psi) {
   // Eq. 30: shrink while the formation is in (or about to enter) a passage.
   // The decision is latched: it holds while the passage was seen within the
   // last passage_memory_s (the sensor loses it while the heading swings, e.g.
@@ -130,10 +159,10 @@ void OnboardController::UpdateLeaderFormation(const Measurement& m) {
     const std::span<const Vector2d> slots(cfg_.schedule.TargetAt(m.t_s));
     const double capped =
         fp.passage_fit == FormationParams::PassageFit::kLateral
-            ? PassageFitScale(slots, WrapAngle(m.psi + ps.axis_psi), ps.width, ps.delta)
+            ? PassageFitScale(slots, WrapAngle(psi + ps.axis_psi), ps.width, ps.delta)
             : PassageScale(slots, ps.width, ps.delta);
     // Length of the formation behind the leader along its heading.
-    const Vector2d t_hat(std::cos(m.psi), std::sin(m.psi));
+    const Vector2d t_hat(std::cos(psi), std::sin(psi));
     const Vector2d own = slots[static_cast<std::size_t>(self_)];
     double behind = 0.0;
     for (const Vector2d& slot : slots) behind = std::max(behind, t_hat.dot(own - slot));
@@ -145,7 +174,7 @@ void OnboardController::UpdateLeaderFormation(const Measurement& m) {
       passage_target_ = has_exit_ ? std::min(passage_target_, capped) : capped;
       passage_seen_s_ = m.t_s;
       if (ps.to_entrance <= 0.0 && m.has_fix && m.eta.allFinite()) {
-        const double axis = WrapAngle(m.psi + ps.axis_psi);
+        const double axis = WrapAngle(psi + ps.axis_psi);
         exit_axis_ = Vector2d(std::cos(axis), std::sin(axis));
         exit_n_ = m.eta.head<2>() + (ps.to_entrance + ps.length) * exit_axis_;
         exit_clear_m_ = behind + fp.passage_exit_margin;
@@ -214,6 +243,11 @@ bool OnboardController::LeaderReference(const Measurement& m, ReferenceState& re
 }
 
 void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
+  Compute(m, out);
+  own_predictor_.Record(m.t_s, out.tau);
+}
+
+void OnboardController::Compute(const Measurement& m, OnboardOutput& out) {
   const double dt = cfg_.control_period_s;
   out = OnboardOutput{};
   out.mode = kModeNominal;
@@ -238,13 +272,22 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
   const bool stale = !std::isfinite(out.own_age_s) || out.own_age_s > cfg_.stale_after_s + 1e-9;
   if (stale) out.mode |= kModeStale;
 
+  // Own heading and velocity at the control instant: the sample as
+  // delivered, or predicted forward over its age with the commands sent
+  // since (own-state delay compensation).
+  double psi = m.psi;
+  Vector3d nu = m.nu;
+  if (cfg_.predict_own_state && !stale && out.own_age_s > 0.0) {
+    out.own_predicted = own_predictor_.Predict(m.own_stamp_s, m.psi, m.nu, m.t_s, psi, nu);
+  }
+
   // Own state: dead-reckon with the previous step's velocity, then record.
-  if (!stale && std::isfinite(m.t_s) && std::isfinite(m.psi) && m.nu.allFinite()) {
+  if (!stale && std::isfinite(m.t_s) && std::isfinite(psi) && nu.allFinite()) {
     if (now_.t >= 0.0) now_.p_odo += (m.t_s - now_.t) * now_.v_n;
     now_.t = m.t_s;
-    now_.psi = m.psi;
-    now_.v_n = Rot2(m.psi) * m.nu.head<2>();
-    now_.r = m.nu[2];
+    now_.psi = psi;
+    now_.v_n = Rot2(psi) * nu.head<2>();
+    now_.r = nu[2];
     now_.depth = m.depth;
     now_.depth_rate = m.depth_rate;
     own_[own_head_] = now_;
@@ -259,31 +302,29 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
         !std::isfinite(o.r_ij) || !std::isfinite(o.stamp_s) || o.stamp_s > m.t_s + 1e-9) {
       continue;
     }
-    for (int t = 0; t < n_tracks_; ++t) {
-      Track& tr = tracks_[t];
-      if (tr.id != o.id || (tr.valid && o.stamp_s <= tr.stamp)) continue;
-      const OwnSample& at = OwnAt(o.stamp_s);
-      const Matrix2d r = Rot2(at.psi);
-      tr.valid = true;
-      tr.stamp = o.stamp_s;
-      tr.q = at.p_odo + r * o.p_ij_b;
-      tr.v_n = at.v_n + r * o.v_ij_b;
-      tr.psi = WrapAngle(at.psi + o.psi_ij);
-      tr.r = at.r + o.r_ij;
-      tr.z = at.depth + o.dz;
-      tr.z_rate = at.depth_rate + o.dz_rate;
-      // The observation as taken, rotated to NED with the heading of then.
-      tr.held.p_n = r * o.p_ij_b;
-      tr.held.v_n = r * o.v_ij_b;
-      tr.held.psi = o.psi_ij;
-      tr.held.r = o.r_ij;
-    }
+    Track* tr = FindTrack(o.id);
+    if (tr == nullptr || (tr->valid && o.stamp_s <= tr->stamp)) continue;
+    const OwnSample& at = OwnAt(o.stamp_s);
+    const Matrix2d r = Rot2(at.psi);
+    tr->valid = true;
+    tr->stamp = o.stamp_s;
+    tr->q = at.p_odo + r * o.p_ij_b;
+    tr->v_n = at.v_n + r * o.v_ij_b;
+    tr->psi = WrapAngle(at.psi + o.psi_ij);
+    tr->r = at.r + o.r_ij;
+    tr->z = at.depth + o.dz;
+    tr->z_rate = at.depth_rate + o.dz_rate;
+    // The observation as taken, rotated to NED with the heading of then.
+    tr->held.p_n = r * o.p_ij_b;
+    tr->held.v_n = r * o.v_ij_b;
+    tr->held.psi = o.psi_ij;
+    tr->held.r = o.r_ij;
   }
 
   // Formation scale: whoever leads decides (eq. 30) and broadcasts; the
   // others follow the latest acoustic command of the one leading.
   if (leads) {
-    UpdateLeaderFormation(m);
+    UpdateLeaderFormation(m, psi);
     if (m.t_s - last_acoustic_s_ >= cfg_.acoustic_period_s - 1e-9) {
       last_acoustic_s_ = m.t_s;
       out.send_acoustic = true;
@@ -305,7 +346,7 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
   const Vector2d delta_i = scale * delta.Offset(self_, m.t_s);
   int n_links = 0, n_rel = 0, n_heave = 0;
   double oldest = 0.0;
-  const Matrix2d rt = Rot2(m.psi).transpose();
+  const Matrix2d rt = Rot2(psi).transpose();
   auto relative = [&](const Track& tr, double age) {
     RelativeState rel;
     if (cfg_.predict_neighbours) {
@@ -323,10 +364,11 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
     const double age = m.t_s - tr.stamp;
     if (!tr.valid || age > cfg_.max_observation_age_s) continue;
     const RelativeState rel = relative(tr, age);
-    // A lost vehicle is still a body in the water: an obstacle, never a
-    // neighbour to keep formation with.
+    // Every vehicle in view is kept clear of (eq. 27); only the graph's
+    // neighbours enter e_i. A lost vehicle is still a body in the water: an
+    // obstacle, never a neighbour to keep formation with.
     rel_b_[n_rel++] = rt * rel.p_n;
-    if (is_lost(tr.id)) continue;
+    if (t >= n_graph_ || is_lost(tr.id)) continue;
     ConsensusLink& l = links_[n_links++];
     l.a = 1.0;
     l.rel = rel;
@@ -340,13 +382,22 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
     }
     oldest = std::max(oldest, age);
   }
+  // Hulls the sonar reports (vehicles the camera does not see, lost ones)
+  // are kept clear of too, unless a vehicle in view already stands there.
+  for (int k = 0; k < std::clamp(m.n_obstacles, 0, kMaxObstacles); ++k) {
+    const ObstacleObservation& ob = m.obstacles[k];
+    if (!ob.hull || !ob.p_io_b.allFinite()) continue;
+    bool seen = false;
+    for (int r = 0; r < n_rel && !seen; ++r) seen = (rel_b_[r] - ob.p_io_b).norm() < kSameVehicleM;
+    if (!seen) rel_b_[n_rel++] = ob.p_io_b;
+  }
   out.neighbours_used = n_links;
   out.oldest_observation_age_s = oldest;
-  if (!leads && n_tracks_ > 0 && n_links == 0) {
+  if (!leads && n_graph_ > 0 && n_links == 0) {
     out.mode |= kModeNoNeighbour;
     // Nobody fresh in sight: hold station in the formation relative to the
     // last estimates of the live neighbours, taken as standing still there.
-    for (int t = 0; t < n_tracks_; ++t) {
+    for (int t = 0; t < n_graph_; ++t) {
       const Track& tr = tracks_[t];
       if (!tr.valid || is_lost(tr.id)) continue;
       ConsensusLink& l = links_[n_links++];
@@ -382,9 +433,9 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
       ConsensusLink& l = links_[n_links++];
       l.a = 1.0;
       l.rel.p_n = ref.p_n - m.eta.head<2>();
-      l.rel.psi = WrapAngle(ref.psi - m.psi);
-      l.rel.v_n = ref.v_n - Rot2(m.psi) * m.nu.head<2>();
-      l.rel.r = ref.r - m.nu[2];
+      l.rel.psi = WrapAngle(ref.psi - psi);
+      l.rel.v_n = ref.v_n - Rot2(psi) * nu.head<2>();
+      l.rel.r = ref.r - nu[2];
       l.delta_j = Vector2d::Zero();
       l.delta_rate_j = Vector2d::Zero();
       if (cfg_.heave.enabled) {
@@ -401,8 +452,8 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
 
   ControllerInput in;
   in.t_s = m.t_s;
-  in.psi = m.psi;
-  in.nu = m.nu;
+  in.psi = psi;
+  in.nu = nu;
   in.delta_i = delta_i;
   in.delta_rate_i = scale * delta.Rate(self_, m.t_s);
   in.links = std::span<const ConsensusLink>(links_.data(), n_links);

@@ -14,6 +14,7 @@
 #include "control/heave.hpp"
 #include "control/measurement.hpp"
 #include "control/obstacle_detour.hpp"
+#include "control/own_state_predictor.hpp"
 #include "control/reference_path.hpp"
 #include "control/shapes.hpp"
 
@@ -66,6 +67,12 @@ struct OnboardConfig {
   /// at constant velocity, compensating the drone's own motion since (true),
   /// or use the last observation as it was taken (false: the naive hold).
   bool predict_neighbours = true;
+  /// Predict the own heading and velocity from the time the sensors took
+  /// them to the control instant, with `own_model` and the commands already
+  /// sent (control/own_state_predictor.hpp); false: use them as delivered.
+  /// A no-op while own-state data is fresh (age 0).
+  bool predict_own_state = true;
+  OwnModel own_model;
 
   /// Mission plan of the leader and its successors (the reference when the
   /// plant gives none, and the detour look-ahead).
@@ -105,6 +112,7 @@ struct OnboardOutput {
   int neighbours_used = 0;
   int active_leader = 0;       ///< who leads now, as this drone knows it (0: nobody left)
   double own_age_s = 0.0;      ///< age of the own-state data used (s)
+  bool own_predicted = false;  ///< own heading and velocity predicted to the control instant
 };
 
 class OnboardController {
@@ -112,7 +120,11 @@ class OnboardController {
   explicit OnboardController(const OnboardConfig& config);
 
   /// One control step on the latest measurement. Never throws or allocates.
+  /// The command is remembered as sent, for the own-state prediction.
   void Step(const Measurement& m, OnboardOutput& out);
+  /// The shell sent zero thrust instead of the last step's command
+  /// (disarmed, failsafe): the own-state prediction must know.
+  void WithholdLastCommand() { own_predictor_.Withhold(); }
 
   const OnboardConfig& config() const { return cfg_; }
   const DanncController& controller() const { return ctrl_; }
@@ -157,27 +169,38 @@ class OnboardController {
   static constexpr int kOwnHistory = 256;
 
   const OwnSample& OwnAt(double t) const;
+  /// The track of vehicle `id`: a graph neighbour's, else one for avoidance
+  /// only, made on first sight. nullptr for the own id, or when the table
+  /// holds only graph neighbours.
+  Track* FindTrack(int id);
   /// Index of a member in cfg_.formation (−1 when unknown).
   int MemberIndex(int id) const;
-  void UpdateLeaderFormation(const Measurement& m);
+  void Compute(const Measurement& m, OnboardOutput& out);
+  /// psi: own heading at the control instant (rad, NED).
+  void UpdateLeaderFormation(const Measurement& m, double psi);
   bool LeaderReference(const Measurement& m, ReferenceState& ref);
 
   OnboardConfig cfg_;
   DanncController ctrl_;
+  OwnStatePredictor own_predictor_;
   FormationScale scale_;
   std::optional<ReferencePath> path_;
   Detour detour_;
   std::array<Vector2d, kMaxObstacles> handled_{};
   int n_handled_ = 0;
+  // tracks_[0, n_graph_): the graph's neighbours (cfg_.senses), in e_i and
+  // kept clear of; [n_graph_, n_tracks_): other vehicles in view, kept clear
+  // of only (eq. 27).
   std::array<Track, kMaxNeighbours> tracks_{};
   int n_tracks_ = 0;
+  int n_graph_ = 0;
   std::array<OwnSample, kOwnHistory> own_{};
   int own_head_ = 0;
   OwnSample now_;
   std::array<ConsensusLink, kMaxNeighbours + 1> links_{};
   std::array<HeaveLink, kMaxNeighbours + 1> heave_links_{};
   HeaveGains heave_gains_;
-  std::array<Vector2d, kMaxNeighbours> rel_b_{};
+  std::array<Vector2d, kMaxNeighbours + kMaxObstacles> rel_b_{};  // vehicles to keep clear of, body frame
   int self_ = 0;  // own index in cfg_.formation
   double last_acoustic_s_ = -1e9;
   double scale_command_ = 1.0;

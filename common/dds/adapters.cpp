@@ -54,6 +54,7 @@ ConvertStatus ToIdl(const Measurement& m, std::int32_t drone_id, std::uint64_t r
       ob[k].radius = m.obstacles[k].radius;
       ob[k].vx = m.obstacles[k].v_io_b.x();
       ob[k].vy = m.obstacles[k].v_io_b.y();
+      ob[k].hull = m.obstacles[k].hull;
     }
     out.obstacles._length = n_ob;
   } else {
@@ -153,6 +154,7 @@ ConvertStatus FromIdl(const shoal_Measurement& in, double control_period_s,
     d.p_io_b = Vector2d(o.px, o.py);
     d.radius = o.radius;
     d.v_io_b = Vector2d(o.vx, o.vy);
+    d.hull = o.hull;
   }
 
   out.passage.valid = in.passage.valid;

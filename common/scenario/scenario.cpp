@@ -655,6 +655,10 @@ void ParseRoot(Reader& r, const Node& root, Scenario& s) {
                             ? NeighbourPrediction::kConstantVelocity
                             : NeighbourPrediction::kHold;
                   }},
+                 {"own_state_prediction",
+                  [&](const Node& x, const std::string& q) {
+                    s.onboard.predict_own_state = r.Choice(x, q, {"model", "none"}) == 0;
+                  }},
                  {"max_observation_age_s", r.Into(s.onboard.max_observation_age_s)}});
         }},
        {"faults",

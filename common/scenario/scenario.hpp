@@ -130,6 +130,10 @@ enum class NeighbourPrediction {
 
 struct OnboardSpec {
   NeighbourPrediction neighbour_prediction = NeighbourPrediction::kConstantVelocity;
+  /// Own heading and velocity predicted over their sensor delay with the
+  /// on-board model and the commands sent (own_state_prediction: model, the
+  /// default), or used as delivered (none).
+  bool predict_own_state = true;
   double max_observation_age_s = 1.0;  ///< older observations are not used
 };
 

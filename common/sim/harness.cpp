@@ -107,6 +107,8 @@ HarnessResult RunHarness(const Scenario& s, const HarnessOptions& opt) {
       d.nu = vt.state.nu;
       d.z = vt.state.z;
       d.tau_cmd = outs[i].tau;
+      d.tau_applied = vt.tau_applied;
+      d.e_psi = outs[i].terms.e[2];
       d.c = outs[i].terms.c;
       d.w_norm = outs[i].terms.w_norm;
       d.s = outs[i].terms.s;

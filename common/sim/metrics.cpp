@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "sim/world.hpp"
 
@@ -11,7 +12,9 @@ namespace shoal {
 
 RunMetrics::RunMetrics(const Scenario& s, MetricsOptions opt) : s_(s), opt_(opt) {
   for (size_t a = 0; a < s.vehicles.size(); ++a) {
-    drones_.push_back({s.vehicles[a].id});
+    DroneStats d;
+    d.id = s.vehicles[a].id;
+    drones_.push_back(d);
     for (size_t b = a + 1; b < s.vehicles.size(); ++b) {
       pairs_.push_back({s.vehicles[a].id, s.vehicles[b].id, static_cast<int>(a),
                         static_cast<int>(b)});
@@ -46,6 +49,49 @@ void RunMetrics::Diverge(double t, const std::string& why) {
   if (!divergence_.empty()) return;
   divergence_ = why;
   divergence_t_ = t;
+}
+
+void RunMetrics::AddAttitude(double t, const DroneSample& d, DroneStats& st) {
+  // An axis is at its limit when the thrusters deliver visibly less than
+  // commanded (1 mN, 1 mN·m: far above rounding, far below any real shortfall).
+  const Vector3d shortfall = d.tau_cmd.cwiseAbs() - d.tau_applied.cwiseAbs();
+  const Vector3d sat = (shortfall.array() > 1e-3).cast<double>().matrix();
+  const auto bin = static_cast<std::size_t>(std::max(0.0, std::floor(t)));
+  if (st.bins.size() <= bin) st.bins.resize(bin + 1);
+  AttitudeBin& b = st.bins[bin];
+  if (std::isfinite(d.e_psi)) b.e_psi_sq += d.e_psi * d.e_psi;
+  b.r_sq += d.nu[2] * d.nu[2];
+  b.saturated += sat;
+  ++b.n;
+
+  // The yaw limit cycle (MetricsOptions): saturation share and reversals of
+  // the saturated moment, window by window.
+  YawWindow& w = st.yaw;
+  if (w.n > 0 && t - w.start_s >= opt_.unstable_window_s - 1e-9) {
+    const double share = static_cast<double>(w.saturated) / static_cast<double>(w.n);
+    const double rate = static_cast<double>(w.reversals) / opt_.unstable_window_s;
+    if (share >= opt_.unstable_saturation && rate >= opt_.unstable_reversals_per_s) {
+      Diverge(t, fmt::format("drone {} yaw loop unstable: a limit cycle at the thrust limit "
+                             "(yaw saturated {:.0f} % of {:.1f}–{:.1f} s, {:.1f} reversals/s)",
+                             d.id, 100.0 * share, w.start_s, t, rate));
+    }
+    w = YawWindow{t, 0, 0, 0, w.last_sign};
+  }
+  if (w.n == 0) w.start_s = t;
+  ++w.n;
+  if (sat[2] > 0.0) {
+    ++w.saturated;
+    const int sign = d.tau_cmd[2] > 0.0 ? 1 : -1;
+    if (w.last_sign != 0 && sign != w.last_sign) ++w.reversals;
+    w.last_sign = sign;
+  }
+}
+
+std::string RunMetrics::below_d_in_reason() const {
+  if (!below_d_in()) return "";
+  return fmt::format("drones {} and {} came within {:.2f} m of each other at {:.2f} s (d_in {:.2f} m)",
+                     below_d_in_.i, below_d_in_.j, below_d_in_.distance_m, below_d_in_.t_s,
+                     below_d_in_.d_in_m);
 }
 
 void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
@@ -98,6 +144,8 @@ void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
             std::sqrt((delta.Offset(pt.a, t) - delta.Offset(pt.b, t)).squaredNorm() + ddz * ddz);
         const double err = d - desired * scale;
         max_err = std::max(max_err, std::abs(err));
+        const double d_in = s_.collision_avoidance.d_in * scale;
+        if (d - d_in < below_d_in_.margin_m) below_d_in_ = {d - d_in, d, d_in, t, pt.i, pt.j};
         sum_sq += err * err;
         ++judged;
       }
@@ -171,6 +219,7 @@ void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
     }
     if (!d.valid) continue;
     DroneStats& st = drones_[k];
+    AddAttitude(t, d, st);
     st.c = d.c;
     st.w = d.w_norm;
     st.s = d.s;
@@ -218,6 +267,14 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
     j["min_obstacle_time_s"] = min_obstacle_t_;
   }
   j["collisions"] = collisions_;
+  if (below_d_in()) {
+    j["min_pair_below_d_in"] = {{"pair", {below_d_in_.i, below_d_in_.j}},
+                                {"distance_m", below_d_in_.distance_m},
+                                {"d_in_m", below_d_in_.d_in_m},
+                                {"time_s", below_d_in_.t_s}};
+  } else {
+    j["min_pair_below_d_in"] = nullptr;
+  }
   if (tail_n_ > 0) {
     j["pair_error_rms_m"] = std::sqrt(tail_sum_sq_ / static_cast<double>(tail_n_));
     j["pair_error_max_m"] = tail_max_;
@@ -287,9 +344,39 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
   } else {
     j["loop_latency_us"] = nullptr;
   }
+  // Attitude after convergence (from the transient's end when the formation
+  // never converged): heading error, yaw rate, time at the thrust limits.
+  // A run that ended within its transient (diverged, unstable) is judged
+  // over all of it.
+  const double attitude_from = tc >= 0.0 ? tc : t_last_ > opt_.transient_s ? opt_.transient_s : 0.0;
+  j["attitude_from_s"] = attitude_from;
   json drones = json::array();
+  double worst_heading = 0.0, worst_yaw_rate = 0.0, worst_sat = 0.0;
+  bool any_attitude = false;
   for (const DroneStats& d : drones_) {
+    AttitudeBin sum;
+    for (std::size_t b = static_cast<std::size_t>(std::ceil(attitude_from - 1e-9)); b < d.bins.size(); ++b) {
+      sum.e_psi_sq += d.bins[b].e_psi_sq;
+      sum.r_sq += d.bins[b].r_sq;
+      sum.saturated += d.bins[b].saturated;
+      sum.n += d.bins[b].n;
+    }
+    json att = nullptr;
+    if (sum.n > 0) {
+      const double n = static_cast<double>(sum.n);
+      const double heading = std::sqrt(sum.e_psi_sq / n) * 180.0 / std::numbers::pi;
+      const double yaw_rate = std::sqrt(sum.r_sq / n);
+      const Vector3d share = sum.saturated / n;
+      att = {{"heading_error_rms_deg", heading},
+             {"yaw_rate_rms_radps", yaw_rate},
+             {"saturated_fraction", {share[0], share[1], share[2]}}};
+      worst_heading = std::max(worst_heading, heading);
+      worst_yaw_rate = std::max(worst_yaw_rate, yaw_rate);
+      worst_sat = std::max(worst_sat, share.maxCoeff());
+      any_attitude = true;
+    }
     drones.push_back({{"id", d.id},
+                      {"attitude", att},
                       {"c", d.c},
                       {"c_max", d.c_max},
                       {"w_norm", d.w},
@@ -300,6 +387,15 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
                       {"peak_tau_after_transient", {d.peak_after[0], d.peak_after[1], d.peak_after[2]}}});
   }
   j["drones"] = drones;
+  if (any_attitude) {
+    j["heading_error_rms_deg"] = worst_heading;
+    j["yaw_rate_rms_radps"] = worst_yaw_rate;
+    j["saturated_fraction_max"] = worst_sat;
+  } else {
+    j["heading_error_rms_deg"] = nullptr;
+    j["yaw_rate_rms_radps"] = nullptr;
+    j["saturated_fraction_max"] = nullptr;
+  }
   return j;
 }
 

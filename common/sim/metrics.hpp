@@ -21,6 +21,11 @@ struct DroneSample {
   Vector3d nu = Vector3d::Zero();
   double z = 0.0;  ///< depth (m; 6-DOF, else 0): distances are 3-D
   Vector3d tau_cmd = Vector3d::Zero();
+  /// What the thrusters delivered of tau_cmd (the plant's saturation or
+  /// allocation): an axis whose delivered force falls short of its command
+  /// sits at its limit.
+  Vector3d tau_applied = Vector3d::Zero();
+  double e_psi = 0.0;  ///< heading part of the consensus error e_i (rad)
   double c = 0, w_norm = 0, s = 0;
   double formation_scale = 1.0;
   bool detour_active = false;
@@ -41,6 +46,20 @@ struct MetricsOptions {
   /// top speed is about 1.5 m/s.
   double divergence_error_m = 30.0;
   double max_speed_mps = 5.0;
+  /// An unstable yaw loop does not blow up: with the thrust limits it turns
+  /// into a limit cycle, the yaw moment banging from one limit to the other
+  /// while the pair distances (rotation invariant) hardly notice. It is
+  /// flagged when, over a window of unstable_window_s, a drone's yaw axis is
+  /// saturated for at least unstable_saturation of the samples and the
+  /// saturated moment changes sign at least unstable_reversals_per_s times a
+  /// second. A manoeuvre saturates the yaw one way for a while (the
+  /// paper's initial turn: under 1 s, one sign) and a clean run's yaw
+  /// moment stays far inside the limit after convergence; the limit cycle
+  /// of a 20 ms own-state delay sits at the limit about 96 % of the time and
+  /// reverses about 8 times a second (both measured).
+  double unstable_window_s = 5.0;
+  double unstable_saturation = 0.5;
+  double unstable_reversals_per_s = 1.0;
 };
 
 class RunMetrics {
@@ -64,9 +83,17 @@ class RunMetrics {
   /// Why the run diverged ("" while it has not), and when.
   const std::string& divergence() const { return divergence_; }
   double divergence_time() const { return divergence_t_; }
+  /// Whether the closest pair of reporting drones came within d_in (times the
+  /// formation scale, as the avoidance band shrinks with it); see Summary's
+  /// min_pair_below_d_in.
+  bool below_d_in() const { return below_d_in_.margin_m < 0.0; }
+  /// One line that says which pair came within d_in, how close and when.
+  std::string below_d_in_reason() const;
 
  private:
   void Diverge(double t, const std::string& why);
+  struct DroneStats;
+  void AddAttitude(double t, const DroneSample& d, DroneStats& st);
   // Pair-distance error after the transient, outside shape changes, whether
   // or not the formation ever converged (for comparing degraded runs).
   double tail_sum_sq_ = 0.0, tail_max_ = 0.0;
@@ -80,8 +107,24 @@ class RunMetrics {
     double passage_min = 1e300, passage_max = -1e300;
     bool in_collision = false;
   };
+  /// Attitude and actuator figures of one drone over one second of the run
+  /// (bins, so the figures can be taken from the convergence time on, known
+  /// only at the end).
+  struct AttitudeBin {
+    double e_psi_sq = 0.0, r_sq = 0.0;
+    Vector3d saturated = Vector3d::Zero();  // samples with the axis at its limit
+    long n = 0;
+  };
+  /// The instability detector's window of one drone.
+  struct YawWindow {
+    double start_s = 0.0;
+    long n = 0, saturated = 0, reversals = 0;
+    int last_sign = 0;  // sign of the last saturated yaw moment
+  };
   struct DroneStats {
-    int id;
+    int id = 0;
+    std::vector<AttitudeBin> bins;
+    YawWindow yaw;
     double c = 0, w = 0, s = 0;
     double c_max = 0, w_max = 0, s_max = 0;
     Vector3d peak = Vector3d::Zero(), peak_after = Vector3d::Zero();
@@ -124,6 +167,12 @@ class RunMetrics {
   double lat_p50_ = 0, lat_p99_ = 0, lat_max_ = 0;
   long lat_n_ = 0;
   double detour_start_ = -1, detour_end_ = -1;
+  // Closest approach of two reporting drones relative to the avoidance band.
+  struct BelowDin {
+    double margin_m = 1e300;  // d − d_in·scale at its smallest
+    double distance_m = 0.0, d_in_m = 0.0, t_s = 0.0;
+    int i = 0, j = 0;
+  } below_d_in_;
 };
 
 }  // namespace shoal

@@ -81,9 +81,6 @@ World::World(const Scenario& s)
     alloc6_.emplace(s.vehicle6);
   }
   for (const VehicleSpec& v : s.vehicles) {
-    std::vector<int> idx;
-    for (int j : s.Senses(v.id)) idx.push_back(IndexOf(j));
-    senses_idx_.push_back(idx);
     has_fix_.push_back(s.SensesReference(v.id));
   }
   const size_t n = truth_.size();
@@ -92,7 +89,7 @@ World::World(const Scenario& s)
   acoustic_links_.resize(n);
   for (size_t i = 0; i < n; ++i) {
     const int id = truth_[i].id;
-    for (int j : senses_idx_[i]) {
+    for (size_t j = 0; j < n; ++j) {
       camera_links_[i].emplace_back(s.channel.camera,
                                     channel::LinkSeed(s.seed, kCamera, id, truth_[j].id));
     }
@@ -107,6 +104,7 @@ World::World(const Scenario& s)
   lost_.assign(n, false);
   active_leader_ = s.LeaderId();
   camera_queue_.resize(n);
+  in_view_.resize(n);
   own_queue_.resize(n);
   inbox_.resize(n);
 }
@@ -154,6 +152,125 @@ int World::IndexOf(int id) const {
   return -1;
 }
 
+bool World::InCameraView(int i, int j, Vector2d& rel_b) const {
+  const VehicleState& me = truth_[i].state;
+  const CameraSpec& cam = s_.sensors.camera;
+  rel_b = Rot2(me.eta[2]).transpose() * (truth_[j].state.eta.head<2>() - me.eta.head<2>());
+  if (rel_b.norm() > cam.range_m) return false;
+  if (cam.fov_deg >= 360.0) return true;
+  const double half_fov = 0.5 * cam.fov_deg * std::numbers::pi / 180.0;
+  return std::abs(std::atan2(rel_b.y(), rel_b.x())) <= half_fov;
+}
+
+void World::ObserveVehicles(int i, Measurement& m) {
+  const VehicleState& me = truth_[i].state;
+  const double t = time();
+  const Matrix2d rt = Rot2(me.eta[2]).transpose();
+  const Vector2d v_i = Rot2(me.eta[2]) * me.nu.head<2>();
+  const CameraSpec& cam = s_.sensors.camera;
+  if (IsCameraStep()) {
+    // Every vehicle in range and field of view is in the image, whether or
+    // not the sensing graph lists it: the graph says whom the consensus uses,
+    // not whom a drone can see (and must not hit). Beyond the IDL's bound
+    // the nearest are kept.
+    int n_seen = 0;
+    for (int j = 0; j < size(); ++j) {
+      Vector2d rel_b;
+      if (j == i || !InCameraView(i, j, rel_b)) continue;
+      in_view_[static_cast<std::size_t>(n_seen++)] = {rel_b.norm(), j};
+    }
+    if (n_seen > kMaxNeighbours) {
+      std::nth_element(in_view_.begin(), in_view_.begin() + kMaxNeighbours,
+                       in_view_.begin() + n_seen);
+      n_seen = kMaxNeighbours;
+    }
+    // Noise is drawn in a fixed order (vehicle, neighbour by index,
+    // component) so a run is reproducible from its seed.
+    std::sort(in_view_.begin(), in_view_.begin() + n_seen,
+              [](const auto& a, const auto& b) { return a.second < b.second; });
+    // Sensor clocks tick in integer nanoseconds (as the wire does), so a
+    // stamp means the same double in every process.
+    const double stamp = static_cast<double>(std::llround(t * 1e9)) / 1e9;
+    for (int k = 0; k < n_seen; ++k) {
+      const int j = in_view_[static_cast<std::size_t>(k)].second;
+      const VehicleState& other = truth_[j].state;
+      NeighbourObservation o;
+      o.id = truth_[j].id;
+      o.stamp_s = stamp;
+      const Vector2d v_j = Rot2(other.eta[2]) * other.nu.head<2>();
+      o.p_ij_b = rt * (other.eta.head<2>() - me.eta.head<2>());
+      o.psi_ij = WrapAngle(other.eta[2] - me.eta[2]);
+      o.v_ij_b = rt * (v_j - v_i);
+      o.r_ij = other.nu[2] - me.nu[2];
+      if (model6_) {
+        o.dz = other.z - me.z;
+        o.dz_rate = DepthRate(other) - DepthRate(me);
+      }
+      if (cam.noise_pos_m > 0.0) {
+        o.p_ij_b += cam.noise_pos_m * Vector2d(normal_(rng_), normal_(rng_));
+      }
+      if (cam.noise_psi_rad > 0.0) o.psi_ij = WrapAngle(o.psi_ij + cam.noise_psi_rad * normal_(rng_));
+      if (cam.noise_vel_mps > 0.0) {
+        o.v_ij_b += cam.noise_vel_mps * Vector2d(normal_(rng_), normal_(rng_));
+      }
+      if (const auto at = camera_links_[i][j].Offer(t)) camera_queue_[i].push_back({*at, seq_++, o});
+    }
+  }
+  // What arrives now: for each neighbour only its newest image (an older one
+  // arriving with it is superseded).
+  TakeDue(camera_queue_[i], t, [&](const NeighbourObservation& o) {
+    for (int k = 0; k < m.n_neighbours; ++k) {
+      if (m.neighbours[k].id == o.id) {
+        if (o.stamp_s > m.neighbours[k].stamp_s) m.neighbours[k] = o;
+        return;
+      }
+    }
+    if (m.n_neighbours < kMaxNeighbours) m.neighbours[m.n_neighbours++] = o;
+  });
+}
+
+void World::SenseContacts(int i, Measurement& m) {
+  const VehicleState& me = truth_[i].state;
+  const double t = time();
+  const Matrix2d rt = Rot2(me.eta[2]).transpose();
+  const Vector2d p_i = me.eta.head<2>();
+  const Vector2d v_i = Rot2(me.eta[2]) * me.nu.head<2>();
+  // Sonar contacts within range, at most kMaxObstacles: when more are in
+  // range the nearest surfaces are kept (a new contact replaces the farthest).
+  auto contact = [&](const Vector2d& rel_n, const Vector2d& v_n, double radius, bool hull) {
+    const double range = rel_n.norm();
+    if (range > s_.sensors.sonar_range_m) return;
+    int slot = m.n_obstacles;
+    if (slot >= kMaxObstacles) {
+      slot = 0;
+      for (int k = 1; k < kMaxObstacles; ++k) {
+        if (m.obstacles[k].p_io_b.norm() - m.obstacles[k].radius >
+            m.obstacles[slot].p_io_b.norm() - m.obstacles[slot].radius)
+          slot = k;
+      }
+      if (m.obstacles[slot].p_io_b.norm() - m.obstacles[slot].radius <= range - radius) return;
+    } else {
+      ++m.n_obstacles;
+    }
+    ObstacleObservation& o = m.obstacles[slot];
+    o.p_io_b = rt * rel_n;
+    o.radius = radius;
+    o.v_io_b = rt * (v_n - v_i);
+    o.hull = hull;
+  };
+  for (const ObstacleSpec& ob : s_.obstacles) contact(ob.At(t) - p_i, ob.velocity, ob.radius, false);
+  // Vehicles are hulls to the sonar. A lost one is a hull adrift, reported
+  // like any obstacle, so the one leading plans its detour around it
+  // (Algorithm 1); a live one the camera does not see (behind it, or beyond
+  // its range) is reported too, so the drone keeps clear of it.
+  for (int j = 0; j < size(); ++j) {
+    Vector2d rel_b;
+    if (j == i || (!lost_[j] && InCameraView(i, j, rel_b))) continue;
+    const VehicleState& hull = truth_[j].state;
+    contact(hull.eta.head<2>() - p_i, Rot2(hull.eta[2]) * hull.nu.head<2>(), kHullRadiusM, true);
+  }
+}
+
 void World::Measure(int i, Measurement& m) {
   const VehicleState& me = truth_[i].state;
   const double t = time();
@@ -173,92 +290,12 @@ void World::Measure(int i, Measurement& m) {
   m.depth = own_latest_[i].depth;
   m.depth_rate = own_latest_[i].depth_rate;
 
-  const Matrix2d rt = Rot2(me.eta[2]).transpose();
-  const Vector2d p_i = me.eta.head<2>();
-  const Vector2d v_i = Rot2(me.eta[2]) * me.nu.head<2>();
-  const CameraSpec& cam = s_.sensors.camera;
-
-  // Sensor clocks tick in integer nanoseconds (as the wire does), so a stamp
-  // means the same double in every process.
-  const double stamp = static_cast<double>(std::llround(t * 1e9)) / 1e9;
-  if (IsCameraStep()) {
-    const double half_fov = 0.5 * cam.fov_deg * std::numbers::pi / 180.0;
-    for (size_t k = 0; k < senses_idx_[i].size(); ++k) {
-      const int j = senses_idx_[i][k];
-      const VehicleState& other = truth_[j].state;
-      const Vector2d rel_b = rt * (other.eta.head<2>() - p_i);
-      const double range = rel_b.norm();
-      const double bearing = std::atan2(rel_b.y(), rel_b.x());
-      if (range > cam.range_m || (cam.fov_deg < 360.0 && std::abs(bearing) > half_fov)) continue;
-      NeighbourObservation o;
-      o.id = truth_[j].id;
-      o.stamp_s = stamp;
-      const Vector2d v_j = Rot2(other.eta[2]) * other.nu.head<2>();
-      o.p_ij_b = rel_b;
-      o.psi_ij = WrapAngle(other.eta[2] - me.eta[2]);
-      o.v_ij_b = rt * (v_j - v_i);
-      o.r_ij = other.nu[2] - me.nu[2];
-      if (model6_) {
-        o.dz = other.z - me.z;
-        o.dz_rate = DepthRate(other) - DepthRate(me);
-      }
-      // Noise is drawn in a fixed order (vehicle, neighbour, component) so a
-      // run is reproducible from its seed.
-      if (cam.noise_pos_m > 0.0) {
-        o.p_ij_b += cam.noise_pos_m * Vector2d(normal_(rng_), normal_(rng_));
-      }
-      if (cam.noise_psi_rad > 0.0) o.psi_ij = WrapAngle(o.psi_ij + cam.noise_psi_rad * normal_(rng_));
-      if (cam.noise_vel_mps > 0.0) {
-        o.v_ij_b += cam.noise_vel_mps * Vector2d(normal_(rng_), normal_(rng_));
-      }
-      if (const auto at = camera_links_[i][k].Offer(t)) camera_queue_[i].push_back({*at, seq_++, o});
-    }
-  }
-  // What arrives now: for each neighbour only its newest image (an older one
-  // arriving with it is superseded).
-  TakeDue(camera_queue_[i], t, [&](const NeighbourObservation& o) {
-    for (int k = 0; k < m.n_neighbours; ++k) {
-      if (m.neighbours[k].id == o.id) {
-        if (o.stamp_s > m.neighbours[k].stamp_s) m.neighbours[k] = o;
-        return;
-      }
-    }
-    if (m.n_neighbours < kMaxNeighbours) m.neighbours[m.n_neighbours++] = o;
-  });
-
-  // Sonar contacts within range, at most kMaxObstacles: when more are in
-  // range the nearest surfaces are kept (a new contact replaces the farthest).
-  auto contact = [&](const Vector2d& rel_n, const Vector2d& v_n, double radius) {
-    const double range = rel_n.norm();
-    if (range > s_.sensors.sonar_range_m) return;
-    int slot = m.n_obstacles;
-    if (slot >= kMaxObstacles) {
-      slot = 0;
-      for (int k = 1; k < kMaxObstacles; ++k) {
-        if (m.obstacles[k].p_io_b.norm() - m.obstacles[k].radius >
-            m.obstacles[slot].p_io_b.norm() - m.obstacles[slot].radius)
-          slot = k;
-      }
-      if (m.obstacles[slot].p_io_b.norm() - m.obstacles[slot].radius <= range - radius) return;
-    } else {
-      ++m.n_obstacles;
-    }
-    ObstacleObservation& o = m.obstacles[slot];
-    o.p_io_b = rt * rel_n;
-    o.radius = radius;
-    o.v_io_b = rt * (v_n - v_i);
-  };
-  for (const ObstacleSpec& ob : s_.obstacles) contact(ob.At(t) - p_i, ob.velocity, ob.radius);
-  // A lost vehicle is a hull adrift: the sonar reports it like any obstacle,
-  // so the one leading plans its detour around it (Algorithm 1).
-  for (size_t j = 0; j < truth_.size(); ++j) {
-    if (!lost_[j] || static_cast<int>(j) == i) continue;
-    const VehicleState& hull = truth_[j].state;
-    contact(hull.eta.head<2>() - p_i, Rot2(hull.eta[2]) * hull.nu.head<2>(), kHullRadiusM);
-  }
+  ObserveVehicles(i, m);
+  SenseContacts(i, m);
 
   // The passage ahead: nearest one whose axis the vehicle is on and roughly
   // aligned with (within 60°).
+  const Vector2d p_i = me.eta.head<2>();
   double best = std::numeric_limits<double>::infinity();
   for (const PassageSpec& ps : s_.passages) {
     const Vector2d axis = ps.end - ps.start;

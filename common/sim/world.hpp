@@ -56,12 +56,14 @@ class World {
 
   /// The measurement of vehicle `index` at the current step: own heading and
   /// body velocity as its own-state sensors last delivered them (own_state
-  /// channel; fresh by default); the camera observations of neighbours that
-  /// arrive by now (taken on camera steps of the neighbours it senses in range
-  /// and field of view, relative, body frame, with noise, stamped with the
-  /// time they were taken, then through the camera channel); obstacles in
-  /// sonar range; the passage ahead; the leader also its fix and the
-  /// reference; acoustic messages due for it. Deterministic for a seed.
+  /// channel; fresh by default); the camera observations that arrive by now
+  /// (taken on camera steps of every vehicle in range and field of view,
+  /// graph neighbour or not, the nearest kMaxNeighbours when more; relative,
+  /// body frame, with noise, stamped with the time they were taken, then
+  /// through the camera channel); sonar contacts in range: obstacles, and as
+  /// hulls the vehicles the camera does not see and the lost ones; the
+  /// passage ahead; the leader also its fix and the reference; acoustic
+  /// messages due for it. Deterministic for a seed.
   /// Call once per vehicle per step, in index order.
   void Measure(int index, Measurement& out);
 
@@ -114,13 +116,18 @@ class World {
     double taken_s = 0.0;  // when the sensors took it (run clock)
     double depth = 0.0, depth_rate = 0.0;  // pressure sensor (6-DOF)
   };
+  /// True when vehicle j is in vehicle i's camera range and field of view;
+  /// rel_b is then j's position relative to i in i's body frame (m).
+  bool InCameraView(int i, int j, Vector2d& rel_b) const;
+  void ObserveVehicles(int i, Measurement& m);  ///< camera: images taken now, images due now
+  void SenseContacts(int i, Measurement& m);    ///< sonar: obstacles and hulls in range
+
   Scenario s_;
   VehicleModel model_;
   std::optional<Bluerov2Model> model6_;      // 6-DOF scenarios
   std::optional<ThrusterAllocation> alloc6_;
   ReferencePath path_;
   std::vector<VehicleTruth> truth_;
-  std::vector<std::vector<int>> senses_idx_;
   std::vector<bool> has_fix_;
   std::vector<bool> lost_;
   std::vector<int> lost_ids_;  // ascending
@@ -128,12 +135,13 @@ class World {
   // Channels (common/channel): one link per observer and neighbour, per
   // drone's own-state sensors, per acoustic sender and receiver; what is on
   // its way waits in a per-receiver queue.
-  std::vector<std::vector<channel::Link>> camera_links_;    // [i][k]: i observes senses_idx_[i][k]
+  std::vector<std::vector<channel::Link>> camera_links_;    // [i][j]: i observes j
   std::vector<channel::Link> own_links_;                    // [i]
   std::vector<std::vector<channel::Link>> acoustic_links_;  // [from][to]
   std::vector<std::vector<Pending<NeighbourObservation>>> camera_queue_;
   std::vector<std::vector<Pending<OwnSample>>> own_queue_;
-  std::vector<OwnSample> own_latest_;  // the own state the drone's sensors last delivered
+  std::vector<OwnSample> own_latest_;
+  std::vector<std::pair<double, int>> in_view_;  // (range, index) of one image; sized once  // the own state the drone's sensors last delivered
   std::vector<std::vector<Pending<AcousticMessage>>> inbox_;
   std::uint64_t seq_ = 0;
   std::uint64_t acoustic_out_of_range_ = 0;

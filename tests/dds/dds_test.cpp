@@ -173,7 +173,7 @@ void FillMeasurement(Gen& g, shoal_Measurement& m) {
   shoal_Obstacle* ob = dds::ReserveSequence(m.obstacles, shoal_MAX_OBSTACLES);
   REQUIRE(ob != nullptr);
   m.obstacles._length = shoal_MAX_OBSTACLES;
-  for (int k = 0; k < shoal_MAX_OBSTACLES; ++k) ob[k] = {g.D(), g.D(), g.D(), g.D(), g.D()};
+  for (int k = 0; k < shoal_MAX_OBSTACLES; ++k) ob[k] = {g.D(), g.D(), g.D(), g.D(), g.D(), k % 2 == 0};
   m.passage = {true, g.D(), g.D(), g.D(), g.D(), g.D()};
   m.has_fix = true;
   m.fix = {g.D(), g.D(), g.D()};
@@ -218,6 +218,7 @@ void CheckMeasurement(const shoal_Measurement& a, const shoal_Measurement& b) {
     CHECK_SAME(a.obstacles._buffer[k].radius, b.obstacles._buffer[k].radius);
     CHECK_SAME(a.obstacles._buffer[k].vx, b.obstacles._buffer[k].vx);
     CHECK_SAME(a.obstacles._buffer[k].vy, b.obstacles._buffer[k].vy);
+    CHECK(a.obstacles._buffer[k].hull == b.obstacles._buffer[k].hull);
   }
   CHECK(a.passage.valid == b.passage.valid);
   CHECK_SAME(a.passage.width, b.passage.width);
@@ -274,6 +275,7 @@ shoal::Measurement FullDomainMeasurement(std::uint64_t step, double period_s) {
     m.obstacles[static_cast<std::size_t>(k)].p_io_b = shoal::Vector2d(15.0 - k, 9.0 + k);
     m.obstacles[static_cast<std::size_t>(k)].radius = 0.25;
     m.obstacles[static_cast<std::size_t>(k)].v_io_b = shoal::Vector2d(-0.2 + 0.01 * k, 0.05);
+    m.obstacles[static_cast<std::size_t>(k)].hull = k % 3 == 1;
   }
   m.passage = {true, 8.0, 2.0, -1.5, 20.0, -0.25};
   m.has_fix = true;
@@ -328,6 +330,7 @@ void CheckDomainMeasurement(const shoal::Measurement& a, const shoal::Measuremen
     CHECK_SAME(a.obstacles[k].radius, b.obstacles[k].radius);
     CHECK_SAME(a.obstacles[k].v_io_b.x(), b.obstacles[k].v_io_b.x());
     CHECK_SAME(a.obstacles[k].v_io_b.y(), b.obstacles[k].v_io_b.y());
+    CHECK(a.obstacles[k].hull == b.obstacles[k].hull);
   }
   CHECK(a.passage.valid == b.passage.valid);
   CHECK_SAME(a.passage.width, b.passage.width);

@@ -60,8 +60,90 @@ TEST_CASE("only the leader gets a fix and the reference", "[world]") {
   w.Measure(w.IndexOf(1), m);
   CHECK(m.has_fix);
   CHECK(m.has_reference);
-  CHECK(m.n_neighbours == 0);  // it senses nobody
   CHECK(m.reference.p_n.isApprox(Vector2d(0, 0)));
+  // It senses nobody (the graph), yet its camera sees both others: whom a
+  // drone must keep clear of is whoever is in view.
+  CHECK(m.n_neighbours == 2);
+}
+
+namespace {
+
+/// Ids of the vehicles in a measurement's camera observations.
+std::vector<int> SeenIds(const Measurement& m) {
+  std::vector<int> ids;
+  for (int k = 0; k < m.n_neighbours; ++k) ids.push_back(m.neighbours[k].id);
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+/// Sonar contacts of a measurement marked as hulls, as (x, y) in the body frame.
+std::vector<Vector2d> Hulls(const Measurement& m) {
+  std::vector<Vector2d> h;
+  for (int k = 0; k < m.n_obstacles; ++k)
+    if (m.obstacles[k].hull) h.push_back(m.obstacles[k].p_io_b);
+  return h;
+}
+
+}  // namespace
+
+TEST_CASE("the camera sees every vehicle in view, graph neighbour or not", "[world][avoidance]") {
+  // Drone 2 senses only drone 1; drone 3 is in view all the same.
+  Scenario s = Base();
+  s.graph.senses = {{2, {1}}, {3, {1, 2}}};
+  World w(s);
+  Measurement m;
+  w.Measure(w.IndexOf(2), m);
+  CHECK(SeenIds(m) == std::vector<int>{1, 3});
+  CHECK(Hulls(m).empty());  // all in view: the sonar adds no hull
+  w.Measure(w.IndexOf(1), m);
+  CHECK(SeenIds(m) == std::vector<int>{2, 3});
+}
+
+TEST_CASE("out of the camera's view, a vehicle in sonar range is a hull contact", "[world][avoidance]") {
+  Scenario s = Base();
+  s.sensors.camera.fov_deg = 120.0;  // ±60° about the bow; all three face north
+  s.sensors.sonar_range_m = 12.0;
+  World w(s);
+  Measurement m;
+  w.Measure(w.IndexOf(1), m);  // at (0, 0): drone 2 due east (90°), drone 3 astern
+  CHECK(m.n_neighbours == 0);
+  const std::vector<Vector2d> hulls = Hulls(m);
+  REQUIRE(hulls.size() == 2);  // both within 12 m
+  CHECK(hulls[0].isApprox(Vector2d(0, 10)));
+  CHECK(hulls[1].isApprox(Vector2d(-10, 0)));
+  for (int k = 0; k < m.n_obstacles; ++k) {
+    if (m.obstacles[k].hull) CHECK(m.obstacles[k].radius == kHullRadiusM);
+  }
+  // The obstacle at (5, 5) is no hull.
+  int plain = 0;
+  for (int k = 0; k < m.n_obstacles; ++k) plain += m.obstacles[k].hull ? 0 : 1;
+  CHECK(plain == 1);
+  // Drone 3 at (−10, 0) sees drone 1 ahead (10 m north) and drone 2 (45°
+  // starboard): no hulls; beyond the sonar's range nothing is reported.
+  w.Measure(w.IndexOf(3), m);
+  CHECK(SeenIds(m) == std::vector<int>{1, 2});
+  CHECK(Hulls(m).empty());
+}
+
+TEST_CASE("more vehicles in view than the bound: the nearest are reported", "[world][avoidance]") {
+  // 40 drones on a line 2 m apart; the one at the end sees 39.
+  std::string yaml = "name: many\nduration_s: 1\nvehicles:\n";
+  for (int i = 1; i <= 40; ++i) {
+    yaml += "  - {id: " + std::to_string(i) + (i == 1 ? ", leader: true" : "") +
+            ", initial: [" + std::to_string(-2 * (i - 1)) + ", 0, 0], offset: [" +
+            std::to_string(-2 * (i - 1)) + ", 0]}\n";
+  }
+  yaml += "graph:\n  reference: [1]\n  senses: {";
+  for (int i = 2; i <= 40; ++i) yaml += std::to_string(i) + ": [" + std::to_string(i - 1) + "]" + (i < 40 ? ", " : "}\n");
+  yaml += "reference: {waypoints: [[0, 0], [50, 0]], speed_mps: 0.2}\n";
+  yaml += "sensors: {camera: {range_m: 100}}\n";
+  World w(ParseScenario(yaml, "many.yaml"));
+  Measurement m;
+  w.Measure(w.IndexOf(1), m);
+  REQUIRE(m.n_neighbours == kMaxNeighbours);
+  std::vector<int> expected;
+  for (int i = 2; i < 2 + kMaxNeighbours; ++i) expected.push_back(i);
+  CHECK(SeenIds(m) == expected);  // drones 2..33, the 32 nearest
 }
 
 TEST_CASE("camera range and field of view limit what is seen", "[world]") {
@@ -219,13 +301,16 @@ TEST_CASE("camera loss: seeded, reproducible, at the configured rate", "[world][
     Measurement m;
     std::vector<double> stamps;
     for (int k = 0; k < 4000; ++k) {
-      w.Measure(0, m);
-      w.Measure(1, m);
-      for (int n = 0; n < m.n_neighbours; ++n) stamps.push_back(m.neighbours[n].stamp_s);
+      for (int i = 0; i < 2; ++i) {
+        w.Measure(i, m);
+        for (int n = 0; n < m.n_neighbours; ++n) stamps.push_back(m.neighbours[n].stamp_s);
+      }
       w.Advance();
     }
     const auto stats = w.channel_stats().camera;
-    CHECK(stats.offered == 800);  // 40 s at 20 Hz
+    // 40 s at 20 Hz, each drone seeing the other (the leader senses nobody,
+    // but its camera sees drone 2 all the same).
+    CHECK(stats.offered == 1600);
     CHECK(stats.delivered + stats.lost == stats.offered);
     CHECK(stats.delivered == stamps.size());
     return stamps;
@@ -233,10 +318,10 @@ TEST_CASE("camera loss: seeded, reproducible, at the configured rate", "[world][
   const auto a = received(5), b = received(5), c = received(6);
   CHECK(a == b);
   CHECK(a != c);
-  // 800 images, 30 % lost in bursts of 3: about 560 arrive; a loose band (the
-  // exact statistics are tested in channel_test).
-  CHECK(a.size() > 480);
-  CHECK(a.size() < 640);
+  // 1600 images, 30 % lost in bursts of 3: about 1120 arrive; a loose band
+  // (the exact statistics are tested in channel_test).
+  CHECK(a.size() > 960);
+  CHECK(a.size() < 1280);
 }
 
 namespace {
