@@ -12,6 +12,10 @@ The default grid: camera delay {0, 50, 100, 200, 500} ms x loss {0, 10, 30,
 50} % x burst {independent, mean 5 images} x neighbour prediction
 {constant_velocity, hold} x seeds {1, 2}: 140 runs of paper-formation-ca
 (without loss the burst length is moot, so those points run once).
+--own-delays and --own-predictions add the drones' own-state sensor delay
+and its compensation (model, none) as two more axes: a point with own-state
+delay raises the stale limit past it, so the failsafe does not end the run
+(without delay the compensation has nothing to do: those points run once).
 """
 
 from __future__ import annotations
@@ -23,7 +27,9 @@ import ctypes
 import hashlib
 import itertools
 import json
+import math
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -39,10 +45,15 @@ DEFAULT_SCENARIO = ROOT / "deploy" / "scenarios" / "paper-formation-ca.yaml"
 # The launcher's automatic domains are 1-99 and the tests use 100-199.
 DOMAIN_BASE = 200
 
-COLUMNS = ["point", "camera_delay_s", "camera_loss", "burst_length", "prediction", "seed",
-           "result", "reason", "diverged_at_s", "converged_time_s", "pair_error_rms_m",
-           "pair_error_max_m", "formation_rms_m", "min_pair_distance_m", "collisions",
-           "misses", "sim_time_s", "wall_time_s"]
+COLUMNS = ["point", "camera_delay_s", "camera_loss", "burst_length", "prediction",
+           "own_delay_s", "own_prediction", "seed",
+           "result", "reason", "diverged_at_s", "unstable_at_s", "converged_time_s",
+           "pair_error_rms_m", "pair_error_max_m", "formation_rms_m", "min_pair_distance_m",
+           "below_d_in_m", "collisions", "heading_error_rms_deg", "yaw_rate_rms_radps",
+           "saturated_fraction_max", "misses", "sim_time_s", "wall_time_s"]
+OWN_PREDICTIONS = ("model", "none")
+# summary.json's failed_by causes that are results of the flight, not of the machine.
+FLIGHT_VERDICTS = {"collision", "below_d_in", "unstable"}
 
 
 def _stop_with_parent() -> None:
@@ -77,6 +88,10 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                    help="mean loss burst lengths in images (0: independent losses)")
     p.add_argument("--predictions", default="constant_velocity,hold",
                    help="neighbour prediction modes: constant_velocity, hold")
+    p.add_argument("--own-delays", type=floats, default=[0.0],
+                   help="own-state sensor delays (s), comma-separated (default 0)")
+    p.add_argument("--own-predictions", default="model",
+                   help="own-state delay compensation: model, none (default model)")
     p.add_argument("--seeds", type=ints, default=[1, 2], help="seeds, comma-separated")
     p.add_argument("--duration-s", type=float, help="override the scenario's duration")
     p.add_argument("--jobs", type=int, default=min(os.cpu_count() or 1, 32),
@@ -94,6 +109,15 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     for mode in a.predictions:
         if mode not in ("constant_velocity", "hold"):
             p.error(f"--predictions: unknown mode '{mode}' (constant_velocity, hold)")
+    a.own_predictions = [x.strip() for x in a.own_predictions.split(",") if x.strip()]
+    for mode in a.own_predictions:
+        if mode not in OWN_PREDICTIONS:
+            p.error(f"--own-predictions: unknown mode '{mode}' ({', '.join(OWN_PREDICTIONS)})")
+    if not a.own_predictions:
+        p.error("--own-predictions: give at least one mode")
+    for x in a.own_delays:
+        if not 0.0 <= x <= 10.0:
+            p.error(f"--own-delays: {x} is not within 0-10 s")
     for x in a.delays:
         if not 0.0 <= x <= 60.0:
             p.error(f"--delays: {x} is not within 0-60 s")
@@ -116,23 +140,39 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     return a
 
 
-def point_id(delay: float, loss: float, burst: float, mode: str, seed: int) -> str:
-    return f"d{delay * 1000:g}ms-l{loss * 100:g}-b{burst:g}-{mode}-s{seed}"
+def point_id(delay: float, loss: float, burst: float, mode: str, seed: int,
+             own_delay: float = 0.0, own_mode: str = "model") -> str:
+    own = f"-o{own_delay * 1000:g}ms-{own_mode}" if own_delay > 0 else ""
+    return f"d{delay * 1000:g}ms-l{loss * 100:g}-b{burst:g}-{mode}{own}-s{seed}"
 
 
 def grid(a: argparse.Namespace) -> list[dict]:
     points = []
-    for delay, loss, burst, mode, seed in itertools.product(a.delays, a.losses, a.bursts,
-                                                            a.predictions, a.seeds):
+    for delay, loss, burst, mode, own_delay, own_mode, seed in itertools.product(
+            a.delays, a.losses, a.bursts, a.predictions, a.own_delays, a.own_predictions,
+            a.seeds):
         if loss == 0.0 and burst != a.bursts[0]:
             continue  # without loss the burst length means nothing: one point
         if burst > 0 and loss > 0 and loss / (burst * (1 - loss)) > 1:
             continue  # not a valid Gilbert-Elliott chain (bursts too short for the rate)
+        if own_delay == 0.0 and own_mode != a.own_predictions[0]:
+            continue  # nothing to compensate: one point
         burst = burst if loss > 0 else 0.0
-        points.append({"point": point_id(delay, loss, burst, mode, seed), "camera_delay_s": delay,
-                       "camera_loss": loss, "burst_length": burst, "prediction": mode,
-                       "seed": seed})
+        own_mode = own_mode if own_delay > 0 else a.own_predictions[0]
+        points.append({"point": point_id(delay, loss, burst, mode, seed, own_delay, own_mode),
+                       "camera_delay_s": delay, "camera_loss": loss, "burst_length": burst,
+                       "prediction": mode, "own_delay_s": own_delay,
+                       "own_prediction": own_mode, "seed": seed})
     return points
+
+
+def control_hz(base_text: str) -> float:
+    """The base scenario's control rate (rates: {control_hz: ...}), 100 Hz if unset."""
+    m = re.search(r"control_hz\s*:\s*([0-9.eE+-]+)", base_text)
+    try:
+        return float(m.group(1)) if m else 100.0
+    except ValueError:
+        return 100.0
 
 
 def variant(base_text: str, p: dict, duration: float | None) -> str:
@@ -145,13 +185,16 @@ def variant(base_text: str, p: dict, duration: float | None) -> str:
     src = base_text.splitlines()
     for k, line in enumerate(src):
         key = line.split(":", 1)[0].strip()
-        if key in ("seed", "duration_s", "channel", "onboard") and not line.startswith(" ") \
+        if key in ("seed", "duration_s", "channel", "onboard", "faults") \
+                and not line.startswith(" ") \
                 and line.split(":", 1)[1].split("#")[0].strip() == "":
             raise SystemExit(f"shoal-sweep: the base scenario's '{key}' (line {k + 1}) is a "
                              f"block; write it on one line (flow style) to sweep over it")
+    own = p.get("own_delay_s", 0.0)
+    replaced = ("seed", "channel", "onboard") + (("faults",) if own > 0 else ())
     for line in src:
         key = line.split(":", 1)[0].strip()
-        if key in ("seed", "channel", "onboard") and not line.startswith(" "):
+        if key in replaced and not line.startswith(" "):
             continue
         if key == "duration_s" and duration is not None and not line.startswith(" "):
             continue
@@ -159,9 +202,16 @@ def variant(base_text: str, p: dict, duration: float | None) -> str:
     lines.append(f"seed: {p['seed']}")
     if duration is not None:
         lines.append(f"duration_s: {duration}")
+    own_state = f", own_state: {{delay_s: {own}}}" if own > 0 else ""
     lines.append(f"channel: {{camera: {{delay_s: {p['camera_delay_s']}, loss: {p['camera_loss']}, "
-                 f"burst_length: {p['burst_length']}}}}}")
-    lines.append(f"onboard: {{neighbour_prediction: {p['prediction']}}}")
+                 f"burst_length: {p['burst_length']}}}{own_state}}}")
+    lines.append(f"onboard: {{neighbour_prediction: {p['prediction']}, "
+                 f"own_state_prediction: {p.get('own_prediction', 'model')}}}")
+    if own > 0:
+        # Stale past the delay plus the default margin (3 periods): the run
+        # measures the control law, not the failsafe.
+        periods = math.ceil(own * control_hz(base_text) - 1e-9) + 3
+        lines.append(f"faults: {{stale_after_periods: {periods}}}")
     return "\n".join(lines) + "\n"
 
 
@@ -296,16 +346,22 @@ class Sweep:
             if k in s and k not in row:
                 row[k] = s[k]
         row["diverged_at_s"] = s["diverged"]["time_s"] if s.get("diverged") else ""
+        row["unstable_at_s"] = s["unstable"]["time_s"] if s.get("unstable") else ""
+        below = s.get("min_pair_below_d_in")
+        row["below_d_in_m"] = below["distance_m"] if below else ""
         row["result"] = s.get("result", "failed")
         row["reason"] = s.get("reason", "")
         # Only outcomes of the flight are results: completed (ok, or failed
-        # by a collision) or diverged. A run interrupted, or failed for a
+        # by the flight) or diverged. A run interrupted, or failed for a
         # reason of the machine (not ready, a plant error, a lockstep miss
         # under load), is not a result: it is run again, and if it never
         # gives one it is not recorded and a later sweep runs it again.
+        # Failed by the flight alone (a collision, a pair within d_in, an
+        # unstable yaw loop), nothing of the machine (a lockstep miss, a
+        # failsafe) among the causes.
+        causes = set(s.get("failed_by") or ["unknown"])
         outcome = (row["result"] == "ok" or s.get("diverged") is not None or
-                   (row["result"] == "failed" and s.get("collisions", 0) > 0 and
-                    s.get("misses", 0) == 0 and s.get("reason", "").endswith("collision(s)")))
+                   (row["result"] == "failed" and causes <= FLIGHT_VERDICTS))
         if s.get("run_id") is None or not outcome:
             return f"{row['result']} ({row['reason']}){plant_warning(run)}"
         self.append(row)
@@ -336,6 +392,13 @@ class Sweep:
                 return 2
         else:
             manifest.write_text(json.dumps(settings, indent=2) + "\n")
+        if self.results.is_file() and self.results.stat().st_size > 0:
+            with open(self.results, newline="") as f:
+                header = next(csv.reader(f), [])
+            if header != COLUMNS:
+                print(f"shoal-sweep: {self.results} has other columns (made by another "
+                      f"version of shoal-sweep); use another --out", file=sys.stderr)
+                return 2
         finished = done_points(self.results)
         todo = [p for p in points if p["point"] not in finished]
         self.total = len(todo)

@@ -15,6 +15,7 @@
 #include "app/process.hpp"
 #include "control/onboard_controller.hpp"
 #include "sim/harness.hpp"
+#include "sim/verdict.hpp"
 
 namespace shoal::app {
 namespace {
@@ -689,56 +690,34 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   nlohmann::json events = nlohmann::json::array();
   for (const EventRecord& e : event_log_) events.push_back({{"t_s", e.t_s}, {"wall_s", e.wall_s}, {"what", e.what}});
   s["events"] = events;
-  // A run fails on a collision, a miss or a failsafe even if it completed;
-  // when drones were lost (misses and failsafes then follow from the fault)
-  // and the rest flew on without a collision, it is degraded.
-  int final_code = code;
-  std::string final_reason = reason;
   // The plant's count: drones it lost that this supervisor did not see go
   // (they left before it attached, or came back before it noticed).
   if (plant_ && plant_->drones_ever_lost > 0) degraded_ = true;
-  const std::vector<int> cut_off = CutOffFromReference(scenario_, lost_);
-  if (final_code == 0 && (degraded_ || rejoins_ > 0 || returns_ > 0)) {
-    if (!cut_off.empty()) {
-      final_code = 3;
-      final_reason = fmt::format("drone(s) {} cut off from the reference after the loss of {}",
-                                 fmt::join(cut_off, ", "), fmt::join(lost_, ", "));
-    } else if (s["collisions"].get<int>() > 0) {
-      final_code = 3;
-      final_reason = fmt::format("{} collision(s) after a fault", s["collisions"].get<int>());
-    } else {
-      final_code = 4;
-      std::vector<std::string> why;
-      if (!lost_.empty()) why.push_back(fmt::format("drone(s) {} lost", fmt::join(lost_, ", ")));
-      if (handovers_ > 0) why.push_back(fmt::format("drone {} led after a hand-over", leading_));
-      if (rejoins_ > 0) why.push_back(fmt::format("{} drone(s) rejoined", rejoins_));
-      if (returns_ > 0) why.push_back(fmt::format("{} drone(s) back after a stall", returns_));
-      final_reason = fmt::format("completed degraded: {}", fmt::join(why, ", "));
-    }
-  } else if (final_code == 0) {
-    std::vector<std::string> why;
-    if (s["collisions"].get<int>() > 0) why.push_back(fmt::format("{} collision(s)", s["collisions"].get<int>()));
-    if (scenario_.clock == ClockMode::kLockstep && s["misses"].get<long>() > 0) {
-      why.push_back(fmt::format("{} missed command(s)", s["misses"].get<long>()));
-    }
-    if (s["failsafes"].get<int>() > 0) why.push_back(fmt::format("{} failsafe(s)", s["failsafes"].get<int>()));
-    if (!why.empty()) {
-      final_code = 3;
-      final_reason = fmt::format("{}", fmt::join(why, ", "));
-    }
-  }
-  // A recording with holes is said so, whatever the result: its metrics
-  // cover only what arrived.
-  if (truth_gaps_ > 0 || telemetry_gaps_ > 0) {
-    final_reason += fmt::format("; recording incomplete: {} step(s) without truth, {} row(s) "
-                                "without telemetry (metrics cover what arrived)",
-                                truth_gaps_, telemetry_gaps_);
-  }
-  s["result"] = final_code == 0     ? "ok"
-                : final_code == 4   ? "degraded"
-                : final_code == 130 ? "interrupted"
-                                    : "failed";
-  s["reason"] = final_reason;
+  VerdictInput in;
+  in.code = code;
+  in.reason = reason;
+  in.degraded = degraded_;
+  in.rejoins = rejoins_;
+  in.returns = returns_;
+  in.handovers = handovers_;
+  in.leading = leading_;
+  in.lost = lost_;
+  in.cut_off = CutOffFromReference(scenario_, lost_);
+  in.collisions = s["collisions"].get<int>();
+  in.below_d_in = metrics_.below_d_in_reason();
+  in.unstable = metrics_.unstable();
+  in.unstable_t_s = metrics_.unstable_time();
+  in.lockstep = scenario_.clock == ClockMode::kLockstep;
+  in.misses = s["misses"].get<long>();
+  in.failsafes = s["failsafes"].get<int>();
+  in.truth_gaps = truth_gaps_;
+  in.telemetry_gaps = telemetry_gaps_;
+  const Verdict verdict = JudgeRun(in);
+  const int final_code = verdict.code;
+  const std::string& final_reason = verdict.reason;
+  s["result"] = verdict.result;
+  s["reason"] = verdict.reason;
+  s["failed_by"] = verdict.failed_by;
   WriteJson(s, out_dir_ + "/summary.json");
   Event(fmt::format("run end: {} ({})", s["result"].get<std::string>(), final_reason));
 

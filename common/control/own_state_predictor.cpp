@@ -27,18 +27,24 @@ OwnStatePredictor::OwnStatePredictor(const OwnModel& model) : model_((model.Vali
 
 void OwnStatePredictor::Record(double t_s, const Vector3d& tau) noexcept {
   if (!std::isfinite(t_s)) return;
+  // The plant applies no thrust on a non-finite axis, and the rest as given.
+  const Vector3d applied = tau.unaryExpr([](double x) { return std::isfinite(x) ? x : 0.0; });
   // Time runs forward; a command at or before the newest replaces it (a
-  // step computed twice) rather than breaking the order.
+  // step computed twice), unless it is older than the one before: then it
+  // would break the order, and is ignored.
   if (count_ > 0) {
     Command& last = hist_[static_cast<std::size_t>((head_ + kHistory - 1) % kHistory)];
     if (t_s <= last.t) {
+      if (count_ > 1 && t_s < hist_[static_cast<std::size_t>((head_ + kHistory - 2) % kHistory)].t)
+        return;
       last.t = t_s;
-      last.tau = tau.allFinite() ? tau : Vector3d::Zero();
+      last.tau = applied;
       return;
     }
   }
-  hist_[static_cast<std::size_t>(head_)] = {t_s, tau.allFinite() ? tau : Vector3d::Zero()};
+  hist_[static_cast<std::size_t>(head_)] = {t_s, applied};
   head_ = (head_ + 1) % kHistory;
+  wrapped_ = wrapped_ || count_ == kHistory;
   count_ = std::min(count_ + 1, kHistory);
 }
 
@@ -48,6 +54,7 @@ void OwnStatePredictor::Withhold() noexcept {
 
 void OwnStatePredictor::Reset() noexcept {
   head_ = count_ = 0;
+  wrapped_ = false;
 }
 
 bool OwnStatePredictor::Predict(double t0, double psi0, const Vector3d& nu0, double t1,
@@ -63,11 +70,14 @@ bool OwnStatePredictor::Predict(double t0, double psi0, const Vector3d& nu0, dou
     return hist_[static_cast<std::size_t>((head_ - count_ + p + 2 * kHistory) % kHistory)];
   };
   // The command in force at t0: the newest at or before it (−1: none yet).
+  // Before the oldest kept one, when older ones were dropped, the oldest kept
+  // stands in for them (the best guess left; zero thrust would be wrong).
   int p = count_ - 1;
   while (p >= 0 && at(p).t > t0 + kSlack) --p;
+  const bool guess_oldest = p < 0 && wrapped_;
   double t = t0;
   while (t < t1 - kSlack) {
-    const Vector3d tau = p >= 0 ? at(p).tau : Vector3d::Zero();
+    const Vector3d tau = p >= 0 ? at(p).tau : guess_oldest ? at(0).tau : Vector3d::Zero();
     const double end = p + 1 < count_ ? std::min(at(p + 1).t, t1) : t1;
     const double h = end - t;
     if (h > 0.0) {

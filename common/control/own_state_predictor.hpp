@@ -50,7 +50,9 @@ class OwnStatePredictor {
   explicit OwnStatePredictor(const OwnModel& model);  ///< validates model
 
   /// The command sent at t_s, held from then until the next one.
-  /// Non-finite entries count as zero thrust (the plant applies none).
+  /// Non-finite entries count as zero thrust (the plant applies none on
+  /// that axis). A time at or before the newest command's replaces it; one
+  /// before the command ahead of that is ignored (the order is kept).
   void Record(double t_s, const Vector3d& tau) noexcept;
   /// The last recorded command was not sent after all (zero thrust went out:
   /// disarmed, stale, rejected).
@@ -58,7 +60,8 @@ class OwnStatePredictor {
   void Reset() noexcept;
 
   /// Heading and body velocity at t1 from the sample (psi0, nu0) taken at t0,
-  /// under the commands recorded; before the first one, zero thrust.
+  /// under the commands recorded; before the first one, zero thrust (before
+  /// the oldest kept, once older ones were dropped: the oldest kept).
   /// t1 ≤ t0 or non-finite input returns the sample unchanged (false).
   bool Predict(double t0, double psi0, const Vector3d& nu0, double t1, double& psi,
                Vector3d& nu) const noexcept;
@@ -75,6 +78,7 @@ class OwnStatePredictor {
   std::array<Command, kHistory> hist_{};
   int head_ = 0;   // next slot to write
   int count_ = 0;  // commands held (≤ kHistory), in time order ending at head_ − 1
+  bool wrapped_ = false;  // older commands were dropped
 };
 
 }  // namespace shoal

@@ -70,10 +70,13 @@ void RunMetrics::AddAttitude(double t, const DroneSample& d, DroneStats& st) {
   if (w.n > 0 && t - w.start_s >= opt_.unstable_window_s - 1e-9) {
     const double share = static_cast<double>(w.saturated) / static_cast<double>(w.n);
     const double rate = static_cast<double>(w.reversals) / opt_.unstable_window_s;
-    if (share >= opt_.unstable_saturation && rate >= opt_.unstable_reversals_per_s) {
-      Diverge(t, fmt::format("drone {} yaw loop unstable: a limit cycle at the thrust limit "
-                             "(yaw saturated {:.0f} % of {:.1f}–{:.1f} s, {:.1f} reversals/s)",
-                             d.id, 100.0 * share, w.start_s, t, rate));
+    if (share >= opt_.unstable_saturation && rate >= opt_.unstable_reversals_per_s &&
+        unstable_.empty()) {
+      unstable_ = fmt::format("drone {} yaw loop unstable: a limit cycle at the thrust limit "
+                              "(yaw saturated {:.0f} % of {:.1f}–{:.1f} s, {:.1f} reversals/s)",
+                              d.id, 100.0 * share, w.start_s, t, rate);
+      unstable_t_ = t;
+      unstable_id_ = d.id;
     }
     w = YawWindow{t, 0, 0, 0, w.last_sign};
   }
@@ -281,6 +284,11 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
   } else {
     j["pair_error_rms_m"] = nullptr;
     j["pair_error_max_m"] = nullptr;
+  }
+  if (unstable_.empty()) {
+    j["unstable"] = nullptr;
+  } else {
+    j["unstable"] = {{"time_s", unstable_t_}, {"drone", unstable_id_}, {"reason", unstable_}};
   }
   if (divergence_.empty()) {
     j["diverged"] = nullptr;

@@ -49,17 +49,20 @@ struct MetricsOptions {
   /// An unstable yaw loop does not blow up: with the thrust limits it turns
   /// into a limit cycle, the yaw moment banging from one limit to the other
   /// while the pair distances (rotation invariant) hardly notice. It is
-  /// flagged when, over a window of unstable_window_s, a drone's yaw axis is
+  /// marked (summary.json's "unstable"; the run goes on, its result is
+  /// failed) when, over a window of unstable_window_s, a drone's yaw axis is
   /// saturated for at least unstable_saturation of the samples and the
   /// saturated moment changes sign at least unstable_reversals_per_s times a
-  /// second. A manoeuvre saturates the yaw one way for a while (the
-  /// paper's initial turn: under 1 s, one sign) and a clean run's yaw
-  /// moment stays far inside the limit after convergence; the limit cycle
-  /// of a 20 ms own-state delay sits at the limit about 96 % of the time and
-  /// reverses about 8 times a second (both measured).
+  /// second (3 times in a window). Measured here: in the shipped scenarios
+  /// no drone's yaw is ever at its limit (0 % in every window); a 20 ms
+  /// own-state delay sits at the limit 85 % of the first window and reverses
+  /// 17 times a second; neighbour images held as taken (hold) 50–96 %, at
+  /// 12 reversals a second with fresh images down to 1 a second with 0.5 s
+  /// old ones (the cycle slows with the delay). A manoeuvre at the limit
+  /// (a hard turn) holds one sign: no reversals.
   double unstable_window_s = 5.0;
   double unstable_saturation = 0.5;
-  double unstable_reversals_per_s = 1.0;
+  double unstable_reversals_per_s = 0.6;
 };
 
 class RunMetrics {
@@ -83,6 +86,9 @@ class RunMetrics {
   /// Why the run diverged ("" while it has not), and when.
   const std::string& divergence() const { return divergence_; }
   double divergence_time() const { return divergence_t_; }
+  /// Why a drone's yaw loop is unstable ("" while none is), from when.
+  const std::string& unstable() const { return unstable_; }
+  double unstable_time() const { return unstable_t_; }
   /// Whether the closest pair of reporting drones came within d_in (times the
   /// formation scale, as the avoidance band shrinks with it); see Summary's
   /// min_pair_below_d_in.
@@ -100,6 +106,9 @@ class RunMetrics {
   long tail_n_ = 0;
   std::string divergence_;
   double divergence_t_ = -1.0;
+  std::string unstable_;
+  double unstable_t_ = -1.0;
+  int unstable_id_ = 0;
 
   struct PairTrack {
     int i, j;

@@ -21,14 +21,18 @@ Reads, from RUN_DIR:
   distances; a scene without the optional keys is read as before they
   existed (fixed obstacles, fixed offsets, no depth);
 * summary.json (optional) -- scenario name, minimum pair distance and
-  convergence time, used for the figure titles.
+  convergence time, used for the figure titles; the closest approach below
+  d_in (min_pair_below_d_in), marked on the distances; the start of the
+  attitude judgement (attitude_from_s) and an early end (diverged), marked
+  on the attitude figure.
 
 and writes into RUN_DIR:
 
 1. distances         pairwise distances d_ij(t) (3-D when the drones have a
                      depth z), the desired distance
-                     |delta_i(t) - delta_j(t)| * formation_scale(t), d_in and
-                     D_out (scaled), shaded passage, detour and formation-change
+                     |delta_i(t) - delta_j(t)| * formation_scale(t), d_in
+                     (drawn with the avoidance term off too) and D_out
+                     (scaled), the closest approach below d_in, shaded passage, detour and formation-change
                      intervals (Fig. 5, 6a). delta(t) follows the scene's
                      formation_changes: the vehicles' offsets before the first
                      change, prev + s(tau) (next - prev) during one
@@ -46,7 +50,12 @@ and writes into RUN_DIR:
                      drifting obstacle's centre taken at each sample time
                      (Fig. A3), only if the scene has obstacles;
 6. control_terms     per drone, norms of u_c, u_nn, u_r, u_ca and the command,
-                     and c_i, |W_i|, S_i (adaptation stays bounded).
+                     and c_i, |W_i|, S_i (adaptation stays bounded);
+7. attitude          per drone, the heading error e_psi, the yaw rate r and
+                     the share of each second with some horizontal thrust
+                     axis at its limit (commanded beyond what was applied):
+                     an unstable yaw loop, a limit cycle that pair distances
+                     do not show.
 
 Large formations stay readable: with more than 15 pairs the distance curves
 are drawn thin with one legend entry for them all, and the closest pair
@@ -68,6 +77,7 @@ import json
 import math
 import os
 import sys
+import textwrap
 
 import matplotlib
 
@@ -544,7 +554,7 @@ def pair_distance(a, b, ia, ib, three_d):
     return np.hypot(dx, dy)
 
 
-def plot_distances(drones, scene, lead, phases, title, max_points):
+def plot_distances(drones, scene, lead, phases, title, max_points, summary=None):
     """Figure 5/6a: d_ij(t), desired distances, d_in/D_out, phase shading."""
     fig, ax = plt.subplots(figsize=(10, 5.2))
     ids = sorted(drones)
@@ -597,13 +607,29 @@ def plot_distances(drones, scene, lead, phases, title, max_points):
         handles.append(h)
 
     ca = scene["collision_avoidance"]
-    if ca["enabled"]:
+    # d_in is the band no pair may enter, whether or not the avoidance term
+    # is on (without it the figure shows how far into the band pairs go).
+    if ca["d_in"] > 0:
         h, = ax.plot(*decimate(t_lead, ca["d_in"] * scale, max_points), color="tab:red",
-                     ls=":", lw=1.4, label=rf"$d_{{in}}$ = {ca['d_in']:g} m $\cdot$scale")
+                     ls=":", lw=1.4, label=rf"$d_{{in}}$ = {ca['d_in']:g} m $\cdot$scale"
+                     + ("" if ca["enabled"] else " (avoidance off)"))
         handles.append(h)
+    if ca["enabled"]:
         h, = ax.plot(*decimate(t_lead, ca["d_out"] * scale, max_points), color="tab:purple",
                      ls="-.", lw=1.2, label=rf"$D_{{out}}$ = {ca['d_out']:g} m $\cdot$scale")
         handles.append(h)
+    below = (summary or {}).get("min_pair_below_d_in")
+    if isinstance(below, dict):
+        try:
+            i, j = below["pair"]
+            h, = ax.plot(float(below["time_s"]), float(below["distance_m"]), ls="none",
+                         marker="X", ms=11, color="tab:red", mec="k", zorder=7,
+                         label=f"below $d_{{in}}$: drones {i}-{j}, "
+                               f"{float(below['distance_m']):.2f} m at "
+                               f"t = {float(below['time_s']):.1f} s")
+            handles.insert(0, h)  # first: a long legend may not show its end
+        except (KeyError, TypeError, ValueError):
+            pass  # a summary of another version: the minimum dot still shows it
     if closest is not None:
         if many:  # the closest pair drawn out of the crowd
             i, j = closest[3]
@@ -1007,6 +1033,77 @@ def plot_control_terms(drones, title, max_points):
     return fig
 
 
+def saturated_share(d, bin_s=1.0):
+    """Per bin of bin_s: (bin centres, share of samples with some horizontal
+    axis at its thrust limit), the thrusters delivering visibly less than
+    commanded (as summary.json counts it)."""
+    t = d["t_s"]
+    short = np.zeros(len(t), dtype=bool)
+    for axis in ("x", "y", "n"):
+        cmd, applied = d[f"tau_{axis}"], d[f"tau_applied_{axis}"]
+        with np.errstate(invalid="ignore"):
+            short |= np.abs(cmd) - np.abs(applied) > 1e-3
+    if not len(t):
+        return t, t
+    bins = np.floor((t - t[0]) / bin_s).astype(int)
+    count = np.bincount(bins)
+    hits = np.bincount(bins, weights=short.astype(float))
+    keep = count > 0
+    centres = t[0] + (np.arange(len(count)) + 0.5) * bin_s
+    return centres[keep], hits[keep] / count[keep]
+
+
+def plot_attitude(drones, summary, title, max_points):
+    """Heading error e_psi, yaw rate r and time at the thrust limits, per
+    drone: the attitude that pair distances (rotation invariant) do not show."""
+    fig, axes = plt.subplots(3, 1, figsize=(10, 8.4), sharex=True)
+    colors = drone_colors(sorted(drones))
+    many = len(drones) > MAX_LABELLED_PAIRS
+    for vid, d in sorted(drones.items()):
+        t = d["t_s"]
+        kw = {"color": colors[vid], "lw": 0.7 if many else 1.1, "label": f"drone {vid}"}
+        axes[0].plot(*decimate(t, np.degrees(d["e_psi"]), max_points), **kw)
+        axes[1].plot(*decimate(t, d["r"], max_points), **kw)
+        axes[2].plot(*saturated_share(d), **kw)
+    axes[0].set_ylabel(r"heading error $e_\psi$ (deg)")
+    axes[1].set_ylabel("yaw rate r (rad/s)")
+    axes[2].set_ylabel("share of each second\nat a thrust limit")
+    axes[2].set_ylim(-0.03, 1.03)
+    summary = summary or {}
+    start = summary.get("attitude_from_s")
+    diverged = summary.get("diverged")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        if isinstance(start, (int, float)):
+            ax.axvline(start, color="0.3", ls="--", lw=1.0)
+        if isinstance(diverged, dict) and isinstance(diverged.get("time_s"), (int, float)):
+            ax.axvline(diverged["time_s"], color="tab:red", lw=1.4)
+    notes = []
+    if isinstance(start, (int, float)):
+        head = summary.get("heading_error_rms_deg")
+        sat = summary.get("saturated_fraction_max")
+        figures = ""
+        if isinstance(head, (int, float)) and isinstance(sat, (int, float)):
+            figures = f": heading error RMS {head:.2f} deg, at a limit {100 * sat:.1f} % (worst drone)"
+        notes.append(plt.Line2D([], [], color="0.3", ls="--",
+                                label=f"judged from t = {start:.1f} s{figures}"))
+    if isinstance(diverged, dict):
+        notes.append(plt.Line2D([], [], color="tab:red", lw=1.4,
+                                label=textwrap.fill(f"ended: {diverged.get('reason', '')}", 100)))
+    handles, _ = axes[0].get_legend_handles_labels()
+    if many:
+        handles = [plt.Line2D([], [], color="0.45", lw=0.9, label=f"{len(drones)} drones")]
+    axes[0].legend(handles=handles + notes, loc="lower left", bbox_to_anchor=(0.0, 1.0),
+                   fontsize=8, ncol=1 if notes else 4, frameon=False)
+    t0 = min(d["t_s"][0] for d in drones.values())
+    t1 = max(d["t_s"][-1] for d in drones.values())
+    axes[2].set_xlim(t0, t1)
+    axes[2].set_xlabel("time t (s)")
+    fig.suptitle(f"Attitude and thrust limits\n{title}", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
 # --------------------------------------------------------------------------
 # Driver
 # --------------------------------------------------------------------------
@@ -1030,7 +1127,8 @@ def make_figures(run_dir, max_points, snapshot_period_s, warn):
     phases = mission_phases(drones, lead)
     title = title_for(scene, summary)
 
-    figures = [("distances", plot_distances(drones, scene, lead, phases, title, max_points)),
+    figures = [("distances",
+                plot_distances(drones, scene, lead, phases, title, max_points, summary)),
                ("trajectories",
                 plot_trajectories(drones, scene, title, max_points, snapshot_period_s)),
                ("velocities", plot_velocities(drones, title, max_points))]
@@ -1045,6 +1143,7 @@ def make_figures(run_dir, max_points, snapshot_period_s, warn):
         figures.append(("obstacle_distance",
                         plot_obstacle_distance(drones, scene, phases, title, max_points)))
     figures.append(("control_terms", plot_control_terms(drones, title, max_points)))
+    figures.append(("attitude", plot_attitude(drones, summary, title, max_points)))
     return figures
 
 

@@ -13,6 +13,16 @@ Reads SWEEP_DIR/results.csv and writes, in SWEEP_DIR:
   sweep_timeseries.png    pair distances over time, a clean run against the
                           most degraded point of each prediction mode
   sweep_table.md          the boundary as a markdown table
+and, when the sweep has own-state delays (--own-delays), from the points
+with a clean camera (no delay, no loss):
+  sweep_own_state.png     heading error RMS, yaw-rate RMS and the worst
+                          drone's time at a thrust limit against own-state
+                          delay, one curve per compensation mode; unstable
+                          or failed points marked
+  sweep_own_state.md      the same as a table, and the largest delay each mode
+                          tolerates (every seed ok)
+Rows of an older results.csv without the own-state columns read as own-state
+delay 0.
 """
 
 from __future__ import annotations
@@ -219,6 +229,87 @@ def table(b, path):
     return "\n".join(lines)
 
 
+def own_delay(r: dict) -> float:
+    v = num(r.get("own_delay_s", "0") or "0")
+    return v if math.isfinite(v) else 0.0
+
+
+def own_rows(rows: list[dict]) -> list[dict]:
+    """The points with a clean camera: the own-state delay alone."""
+    return [r for r in rows if num(r["camera_delay_s"]) == 0 and num(r["camera_loss"]) == 0]
+
+
+def own_stats(rows: list[dict]):
+    """(neighbour prediction, own prediction) -> [(delay, {metric: mean}, all ok?)]."""
+    acc = defaultdict(lambda: defaultdict(list))
+    modes = sorted({r.get("own_prediction") or "model" for r in rows if own_delay(r) > 0})
+    for r in rows:
+        # Without delay the compensation does nothing: the point belongs to every mode.
+        for m in (modes if own_delay(r) == 0 else [r.get("own_prediction") or "model"]):
+            acc[(r["prediction"], m)][own_delay(r)].append(r)
+    out = {}
+    for key, by_delay in acc.items():
+        series = []
+        for d in sorted(by_delay):
+            rs = by_delay[d]
+            means = {k: float(np.nanmean([num(r.get(k, "")) for r in rs]))
+                     if any(math.isfinite(num(r.get(k, ""))) for r in rs) else math.nan
+                     for k in ("heading_error_rms_deg", "yaw_rate_rms_radps",
+                               "saturated_fraction_max", "pair_error_rms_m")}
+            series.append((d, means, all(r["result"] == "ok" for r in rs)))
+        out[key] = series
+    return out
+
+
+def plot_own_state(rows: list[dict], path: Path, table_path: Path) -> str:
+    stats = own_stats(own_rows(rows))
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8.5), sharex=True)
+    panels = (("heading_error_rms_deg", "heading error RMS (deg)"),
+              ("yaw_rate_rms_radps", "yaw-rate RMS (rad/s)"),
+              ("saturated_fraction_max", "time at a thrust limit\n(worst drone, share)"))
+    for (nb, own), series in sorted(stats.items()):
+        d = [x[0] * 1000 for x in series]
+        style = "-" if own == "model" else "--"
+        for ax, (key, label) in zip(axes, panels):
+            y = [x[1][key] for x in series]
+            ax.plot(d, y, linestyle=style, marker="o", label=f"own state: {own}, neighbours: "
+                                                             f"{nb.replace('_', ' ')}")
+            bad = [(dd, yy) for dd, yy, x in zip(d, y, series) if not x[2]]
+            if bad:
+                ax.plot(*zip(*bad), linestyle="none", marker="x", color="tab:red", ms=9)
+            ax.set_ylabel(label)
+            ax.grid(alpha=0.3)
+    axes[0].plot([], [], linestyle="none", marker="x", color="tab:red", ms=9,
+                 label="failed (unstable yaw, or another verdict)")
+    axes[0].legend(fontsize=8)
+    axes[-1].set_xlabel("own-state delay (ms)")
+    fig.suptitle("Own-state delay: attitude after convergence", fontsize=11)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    lines = ["| own state | neighbours | delay | result | heading error RMS | yaw-rate RMS | "
+             "at a thrust limit | pair error RMS |", "|---|---|---|---|---|---|---|---|"]
+    summary = []
+    for (nb, own), series in sorted(stats.items()):
+        tolerated = math.nan
+        for d, m, ok in series:
+            lines.append(f"| {own} | {nb.replace('_', ' ')} | {d * 1000:g} ms | "
+                         f"{'ok' if ok else 'failed'} | {m['heading_error_rms_deg']:.2f}° | "
+                         f"{m['yaw_rate_rms_radps']:.3f} rad/s | "
+                         f"{100 * m['saturated_fraction_max']:.1f} % | "
+                         f"{m['pair_error_rms_m']:.3f} m |")
+        for d, _, ok in series:
+            if not ok:
+                break
+            tolerated = d
+        summary.append(f"own state {own}, neighbours {nb.replace('_', ' ')}: "
+                       + (f"tolerates ≥ {tolerated * 1000:g} ms" if math.isfinite(tolerated)
+                          else "fails even without delay"))
+    text = "\n".join(lines) + "\n\n" + "\n".join(f"- {x}" for x in summary) + "\n"
+    table_path.write_text(text)
+    return text
+
+
 def main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(prog="plot_sweep.py", description=__doc__.split("\n\n")[0])
     p.add_argument("sweep", type=Path)
@@ -228,14 +319,21 @@ def main(argv: list[str]) -> int:
     if not results.is_file():
         print(f"plot_sweep: {results}: no such file", file=sys.stderr)
         return 1
-    rows = load(results)
-    heatmaps(rows, "pair_error_rms_m", "pair error RMS (m)", a.sweep / "sweep_pair_error.png",
-             "viridis")
-    heatmaps(rows, "min_pair_distance_m", "closest pair (m)", a.sweep / "sweep_min_distance.png",
-             "viridis_r")
-    b = plot_boundary(rows, a.tolerance_m, a.sweep / "sweep_boundary.png")
-    plot_timeseries(rows, a.sweep, a.sweep / "sweep_timeseries.png")
-    print(table(b, a.sweep / "sweep_table.md"))
+    everything = load(results)
+    if len({own_delay(r) for r in everything}) > 1:
+        print(plot_own_state(everything, a.sweep / "sweep_own_state.png",
+                             a.sweep / "sweep_own_state.md"))
+    # The camera figures: the points without own-state delay.
+    rows = [r for r in everything if own_delay(r) == 0]
+    cells = {(num(r["camera_delay_s"]), num(r["camera_loss"])) for r in rows}
+    if len(cells) > 1:
+        heatmaps(rows, "pair_error_rms_m", "pair error RMS (m)", a.sweep / "sweep_pair_error.png",
+                 "viridis")
+        heatmaps(rows, "min_pair_distance_m", "closest pair (m)",
+                 a.sweep / "sweep_min_distance.png", "viridis_r")
+        b = plot_boundary(rows, a.tolerance_m, a.sweep / "sweep_boundary.png")
+        plot_timeseries(rows, a.sweep, a.sweep / "sweep_timeseries.png")
+        print(table(b, a.sweep / "sweep_table.md"))
     print(f"plot_sweep: figures in {a.sweep}", file=sys.stderr)
     return 0
 

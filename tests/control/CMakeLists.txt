@@ -15,4 +15,5 @@ shoal_unit_test(control_test
     heave_test.cpp
     dannc_controller_test.cpp
     onboard_controller_test.cpp
+    own_state_predictor_test.cpp
   LIBS shoal_control)

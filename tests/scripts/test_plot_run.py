@@ -24,7 +24,8 @@ HEADER = ("t_s,step,id,x,y,psi,u,v,r,tau_x,tau_y,tau_n,tau_applied_x,tau_applied
           "observation_age_s").split(",")
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-ALL_FIGURES = ("distances", "trajectories", "velocities", "obstacle_distance", "control_terms")
+ALL_FIGURES = ("distances", "trajectories", "velocities", "obstacle_distance", "control_terms",
+               "attitude")
 DEPTH_COLUMNS = ("z", "phi", "theta", "w", "tau_z", "tau_applied_z", "e_z")
 STEPS = 300
 DT = 0.1

@@ -204,10 +204,7 @@ TEST_CASE("a run that blows up ends early, says so, and writes no NaN", "[harnes
   const HarnessResult r = RunHarness(sc, {});
   const nlohmann::json& s = r.summary;
   REQUIRE(s["diverged"].is_object());
-  // The followers' yaw, fed neighbours 3 s old, bangs between the thrust
-  // limits (caught first), and the formation then falls apart.
-  CHECK_THAT(s["diverged"]["reason"].get<std::string>(),
-             Catch::Contains("yaw loop unstable") || Catch::Contains("off its desired distance"));
+  CHECK_THAT(s["diverged"]["reason"].get<std::string>(), Catch::Contains("off its desired distance"));
   CHECK(s["sim_time_s"].get<double>() < sc.duration_s - 1.0);
   CHECK(s["sim_time_s"].get<double>() == Approx(s["diverged"]["time_s"].get<double>()));
   CHECK(s.dump().find("nan") == std::string::npos);
