@@ -1140,3 +1140,183 @@ TEST_CASE("A successor taking over mid-transition: the reference link has no δ�
 
 }  // namespace
 }  // namespace shoal
+
+namespace shoal {
+namespace {
+
+/// A vehicle seen at p_ij_b (body frame of the observer), still, heading as the observer.
+NeighbourObservation Seen(int id, const Vector2d& p_ij_b, double stamp) {
+  NeighbourObservation o;
+  o.id = id;
+  o.p_ij_b = p_ij_b;
+  o.stamp_s = stamp;
+  return o;
+}
+
+OnboardConfig WithAvoidance(OnboardConfig c) {
+  c.collision_avoidance.enabled = true;
+  c.collision_avoidance.d_in = 4.0;
+  c.collision_avoidance.d_out = 7.0;
+  c.collision_avoidance.sigma = 3.0;
+  c.collision_avoidance.gain = 300.0;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("A vehicle outside the graph is kept clear of, but not followed", "[onboard][avoidance]") {
+  // Drone 2 senses only drone 1; drone 3 appears 3 m to starboard.
+  OnboardController graph_only(WithAvoidance(FollowerConfig()));
+  OnboardController also_3(WithAvoidance(FollowerConfig()));
+  OnboardOutput a, b;
+  Measurement m = At(0);
+  m.n_neighbours = 1;
+  m.neighbours[0] = LeaderInSlot(0.0);
+  graph_only.Step(m, a);
+  m.n_neighbours = 2;
+  m.neighbours[1] = Seen(3, Vector2d(0.0, 3.0), 0.0);
+  also_3.Step(m, b);
+  // The consensus is the same: drone 3 is no neighbour of drone 2's.
+  CHECK(b.neighbours_used == 1);
+  CHECK(b.terms.e == a.terms.e);
+  CHECK(b.terms.u_c == a.terms.u_c);
+  // The avoidance pushes away from drone 3 (to port, −y), by eq. 27 at 3 m.
+  CHECK(a.terms.u_ca.isZero());
+  const double phi = RepulsionPhi(3.0, 4.0, 7.0, 3.0);
+  CHECK(b.terms.u_ca.y() == Approx(300.0 * phi));
+  CHECK(b.terms.u_ca.y() < 0.0);
+  CHECK(b.terms.u_ca.x() == Approx(0.0).margin(1e-12));
+  // Between frames it is predicted like a neighbour, and forgotten after
+  // max_observation_age_s.
+  OnboardOutput later;
+  for (int k = 1; k <= 99; ++k) {
+    Measurement n = At(k);
+    also_3.Step(n, later);
+  }
+  CHECK(later.terms.u_ca.y() == Approx(300.0 * phi));
+  for (int k = 100; k <= 102; ++k) also_3.Step(At(k), later);
+  CHECK(later.terms.u_ca.isZero());
+}
+
+TEST_CASE("The leader, sensing nobody, avoids every vehicle it sees", "[onboard][avoidance]") {
+  OnboardController leader(WithAvoidance(LeaderConfig()));
+  OnboardOutput out;
+  Measurement m = LeaderAt(0);
+  m.has_reference = true;
+  m.reference.p_n = Vector2d(0.0, 6.0);
+  m.reference.psi = kPi / 2;
+  m.n_neighbours = 1;
+  m.neighbours[0] = Seen(2, Vector2d(-2.5, 0.0), 0.0);  // 2.5 m astern
+  leader.Step(m, out);
+  CHECK(out.terms.u_ca.x() == Approx(300.0 * RepulsionPhi(2.5, 4.0, 7.0, 3.0) * -1.0));
+  CHECK(out.terms.u_ca.x() > 0.0);  // pushed ahead, away from it
+}
+
+TEST_CASE("More vehicles in view than the table: the stalest non-neighbour gives way",
+          "[onboard][avoidance]") {
+  // A formation of 40: drone 2 senses drone 1 only and sees the 38 others.
+  OnboardConfig c = WithAvoidance(FollowerConfig());
+  for (int id = 4; id <= 40; ++id) c.formation.push_back({id, Vector2d(-2.0 * id, 0.0)});
+  OnboardController ctrl(c);
+  OnboardOutput out;
+  Measurement m = At(0);
+  m.n_neighbours = 1;
+  m.neighbours[0] = LeaderInSlot(0.0);
+  ctrl.Step(m, out);
+  // 38 others arrive over frames, each 30 m away (no force), then one close.
+  int id = 3;
+  for (int k = 1; k <= 8; ++k) {
+    Measurement n = At(k);
+    n.n_neighbours = 1;
+    n.neighbours[0] = LeaderInSlot(n.t_s);
+    for (int q = 0; q < 5 && id <= 40; ++q, ++id)
+      n.neighbours[n.n_neighbours++] = Seen(id, Vector2d(-30.0, 1.0 * id), n.t_s);
+    ctrl.Step(n, out);
+  }
+  CHECK(out.terms.u_ca.isZero());
+  CHECK(out.neighbours_used == 1);  // the leader only, all along
+  Measurement n = At(9);
+  n.n_neighbours = 2;
+  n.neighbours[0] = LeaderInSlot(n.t_s);
+  n.neighbours[1] = Seen(40, Vector2d(0.0, -3.0), n.t_s);  // drone 40 comes close
+  ctrl.Step(n, out);
+  CHECK(out.terms.u_ca.y() > 0.0);  // away from it, to starboard
+  CHECK(out.neighbours_used == 1);
+}
+
+TEST_CASE("A sonar hull is kept clear of unless a vehicle in view stands there",
+          "[onboard][avoidance]") {
+  OnboardController ctrl(WithAvoidance(FollowerConfig()));
+  OnboardOutput out;
+  Measurement m = At(0);
+  m.n_neighbours = 1;
+  m.neighbours[0] = LeaderInSlot(0.0);
+  m.n_obstacles = 2;
+  m.obstacles[0].p_io_b = Vector2d(-3.0, 0.0);  // a hull astern, out of the camera's view
+  m.obstacles[0].radius = 0.3;
+  m.obstacles[0].hull = true;
+  m.obstacles[1].p_io_b = Vector2d(0.0, 3.0);  // a rock to starboard: no vehicle
+  m.obstacles[1].radius = 0.3;
+  ctrl.Step(m, out);
+  CHECK(out.terms.u_ca.x() == Approx(-300.0 * RepulsionPhi(3.0, 4.0, 7.0, 3.0)));
+  CHECK(out.terms.u_ca.y() == Approx(0.0).margin(1e-12));  // the rock is for u_OA, not eq. 27
+  // The same hull where the camera sees drone 3: counted once.
+  OnboardController twice(WithAvoidance(FollowerConfig()));
+  m.n_neighbours = 2;
+  m.neighbours[1] = Seen(3, Vector2d(-3.2, 0.1), 0.0);
+  twice.Step(m, out);
+  CHECK(out.terms.u_ca.x() ==
+        Approx(-300.0 * RepulsionPhi(std::hypot(3.2, 0.1), 4.0, 7.0, 3.0) * 3.2 / std::hypot(3.2, 0.1)));
+}
+
+TEST_CASE("Own-state delay: predicted to the control instant with the commands sent",
+          "[onboard][own_state]") {
+  // The drone turns under a constant yaw command; its own-state samples
+  // arrive 50 ms late. With the prediction the heading it uses is the
+  // model's heading now, not the sample's.
+  OnboardConfig c = FollowerConfig();
+  c.stale_after_s = 0.1;  // 50 ms is not stale here
+  OnboardController predicted(c);
+  c.predict_own_state = false;
+  OnboardController raw(c);
+  OwnStatePredictor model(c.own_model);
+  OnboardOutput a, b;
+  Measurement m = At(10);
+  m.own_stamp_s = m.t_s - 0.05;
+  m.psi = 0.3;
+  m.nu = Vector3d(0.2, 0.0, 0.4);
+  m.n_neighbours = 1;
+  m.neighbours[0] = LeaderInSlot(m.t_s);
+  predicted.Step(m, a);
+  raw.Step(m, b);
+  CHECK(a.own_predicted);
+  CHECK_FALSE(b.own_predicted);
+  // No command sent before: the sample coasts 50 ms under damping alone.
+  double psi = 0.0;
+  Vector3d nu;
+  REQUIRE(model.Predict(m.own_stamp_s, m.psi, m.nu, m.t_s, psi, nu));
+  CHECK(psi > m.psi + 0.019);  // r ≈ 0.4 rad/s for 50 ms
+  // The camera measures relative poses, so e_ψ is the same; the own heading
+  // turns the offsets δ_j − δ_i (NED) into the body frame:
+  //   e_p = −p_ij_b + R(ψ)ᵀ(δ_1 − δ_2), with ψ the heading used.
+  CHECK(a.terms.e[2] == Approx(b.terms.e[2]));
+  const Vector2d slot = kDelta1 - kDelta2;
+  const Vector2d e_pred = -slot + Rot2(psi).transpose() * slot;
+  const Vector2d e_raw = -slot + Rot2(m.psi).transpose() * slot;
+  CHECK(a.terms.e.head<2>().isApprox(e_pred, 1e-9));
+  CHECK(b.terms.e.head<2>().isApprox(e_raw, 1e-9));
+  CHECK((e_pred - e_raw).norm() > 0.1);  // 20 mrad of 8.66 m: the check means something
+  // A fresh sample (age 0) is used as it is, by both.
+  OnboardController fresh_p(FollowerConfig());
+  OnboardController fresh_r(c);
+  Measurement f = At(10);
+  f.psi = 0.3;
+  f.n_neighbours = 1;
+  f.neighbours[0] = LeaderInSlot(f.t_s);
+  fresh_p.Step(f, a);
+  fresh_r.Step(f, b);
+  CHECK_FALSE(a.own_predicted);
+  CHECK(a.terms.tau == b.terms.tau);
+}
+
+}  // namespace shoal

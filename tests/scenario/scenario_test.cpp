@@ -577,7 +577,8 @@ TEST_CASE("channel and onboard sections: read, and bad values named", "[scenario
           "  camera: {delay_s: 0.2, jitter_s: 0.05, loss: 0.3, burst_length: 4}\n"
           "  own_state: {delay_s: 0.01, rate_hz: 50}\n"
           "  acoustic: {loss: 0.1, bit_rate_bps: 256, message_bytes: 16, range_m: 300}\n"
-          "onboard: {neighbour_prediction: hold, max_observation_age_s: 2}\n",
+          "onboard: {neighbour_prediction: hold, max_observation_age_s: 2, "
+          "own_state_prediction: none}\n",
       kOrigin);
   CHECK(s.channel.camera.delay_s == 0.2);
   CHECK(s.channel.camera.jitter_s == 0.05);
@@ -589,11 +590,13 @@ TEST_CASE("channel and onboard sections: read, and bad values named", "[scenario
   CHECK(s.channel.acoustic.range_m == 300);
   CHECK(s.onboard.neighbour_prediction == NeighbourPrediction::kHold);
   CHECK(s.onboard.max_observation_age_s == 2);
+  CHECK_FALSE(s.onboard.predict_own_state);
   // Defaults are transparent.
   const Scenario d = ParseScenario(kBase, kOrigin);
   CHECK(d.channel.camera.transparent());
   CHECK(d.channel.own_state.transparent());
   CHECK(d.onboard.neighbour_prediction == NeighbourPrediction::kConstantVelocity);
+  CHECK(d.onboard.predict_own_state);  // a no-op while own state is fresh
 
   CheckRejected({
       {kBase + "channel: {camera: {loss: 1}}\n", 7, "channel.camera.loss", "must be in [0, 1)"},
@@ -609,6 +612,8 @@ TEST_CASE("channel and onboard sections: read, and bad values named", "[scenario
        "kalman"},
       {kBase + "onboard: {max_observation_age_s: 0}\n", 7, "onboard.max_observation_age_s",
        "must be > 0"},
+      {kBase + "onboard: {own_state_prediction: smith}\n", 7, "onboard.own_state_prediction",
+       "smith"},
   });
 }
 
@@ -1429,6 +1434,30 @@ TEST_CASE("shipped scenario bluerov2-depth: three 6-DOF vehicles, two depth chan
     INFO("vehicle " << v.id);
     CHECK(MakeOnboardConfig(s, v.id).heave.enabled);
   }
+}
+
+}  // namespace shoal
+
+namespace shoal {
+
+TEST_CASE("MakeOnboardConfig gives the own-state prediction the vehicle's model", "[scenario][own_state]") {
+  const Scenario s = ParseScenario(kPaper + "onboard: {own_state_prediction: none}\n", kOrigin);
+  const OnboardConfig c = MakeOnboardConfig(s, 2);
+  CHECK_FALSE(c.predict_own_state);
+  CHECK(c.own_model.mass_diag == s.vehicle.mass_diag);
+  CHECK(c.own_model.damping_linear == s.vehicle.damping_diag);
+  CHECK(c.own_model.damping_quadratic.isZero());
+  CHECK(c.own_model.tau_max == s.vehicle.tau_max);
+  CHECK(MakeOnboardConfig(ParseScenario(kPaper, kOrigin), 2).predict_own_state);
+  // 6-DOF: surge, sway and yaw of the BlueROV2 Heavy, its quadratic damping,
+  // and what its eight thrusters deliver on each axis.
+  const Scenario six = ParseScenario(Six("", "[0, 5]", ""), kOrigin);
+  const OnboardConfig h = MakeOnboardConfig(six, 2);
+  CHECK(h.own_model.mass_diag == h.mass_diag);
+  CHECK(h.own_model.damping_quadratic[0] == six.vehicle6.quadratic_damping[0]);
+  CHECK(h.own_model.damping_quadratic[2] == six.vehicle6.quadratic_damping[5]);
+  const Vector6d cap = ThrusterAllocation(six.vehicle6).Capacity();
+  CHECK(h.own_model.tau_max == Vector3d(cap[0], cap[1], cap[5]));
 }
 
 }  // namespace shoal

@@ -3,7 +3,9 @@
 // assertion; the README's table lists the measured values.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <map>
 #include <vector>
 
@@ -167,6 +169,132 @@ TEST_CASE("collision avoidance: crossing drones keep 0.9 d_in only with the term
   const Trace b = Record(Load("crossing-no-ca"));
   CHECK(MinPair(b) < 1.5);
   CHECK(MinPair(a) >= 0.9 * with_ca.collision_avoidance.d_in);
+}
+
+namespace {
+
+/// Closest approach of drones i and j over a trace (m).
+double PairMin(const Trace& tr, const Scenario& sc, int i, int j) {
+  std::size_t a = 0, b = 0;
+  for (std::size_t k = 0; k < sc.vehicles.size(); ++k) {
+    if (sc.vehicles[k].id == i) a = k;
+    if (sc.vehicles[k].id == j) b = k;
+  }
+  double m = 1e9;
+  for (const auto& p : tr.p) m = std::min(m, (p[a] - p[b]).norm());
+  return m;
+}
+
+bool Senses(const Scenario& sc, int i, int j) {
+  const std::vector<int> s = sc.Senses(i);
+  return std::find(s.begin(), s.end(), j) != s.end();
+}
+
+}  // namespace
+
+TEST_CASE("collision avoidance across the sensing graph: 5 and 10 drones crossing",
+          "[harness][avoidance]") {
+  // The crossing pair does not sense each other (the graph's consensus links
+  // leave them out), yet each sees the other: with the term every pair stays
+  // at 0.9 d_in or more, without it the crossing pair closes in.
+  for (const auto& [name, i, j] : {std::tuple<std::string, int, int>{"crossing-5", 4, 5},
+                                   std::tuple<std::string, int, int>{"crossing-10", 6, 7}}) {
+    INFO(name);
+    const Scenario with_ca = Load(name);
+    const Scenario without = Load(name + "-no-ca");
+    REQUIRE_FALSE(Senses(with_ca, i, j));
+    REQUIRE_FALSE(Senses(with_ca, j, i));
+    nlohmann::json sum_with, sum_without;
+    const Trace a = Record(with_ca, &sum_with);
+    const Trace b = Record(without, &sum_without);
+    const double d_in = with_ca.collision_avoidance.d_in;
+    CHECK(MinPair(a) >= 0.9 * d_in);
+    CHECK(sum_with["min_pair_below_d_in"].is_null());
+    CHECK(sum_with["collisions"].get<int>() == 0);
+    CHECK(PairMin(b, without, i, j) < 0.5 * d_in);
+    // The summary names the pair and when it came within d_in.
+    REQUIRE(sum_without["min_pair_below_d_in"].is_object());
+    CHECK(sum_without["min_pair_below_d_in"]["pair"] == nlohmann::json({i, j}));
+    CHECK(sum_without["min_pair_below_d_in"]["distance_m"].get<double>() ==
+          Approx(PairMin(b, without, i, j)));
+    CHECK(sum_without["min_pair_below_d_in"]["d_in_m"].get<double>() == d_in);
+    // Every pair converges in the end, the crossing pair to its own slots.
+    CHECK(sum_with["converged_time_s"].is_number());
+  }
+}
+
+TEST_CASE("the leader, sensing nobody, keeps clear of the drones it sees", "[harness][avoidance]") {
+  // Drone 2 starts 2 m behind the leader: the leader's graph has no
+  // neighbour, yet its avoidance term pushes it away from drone 2 (a
+  // graph-only avoidance left the leader's u_ca at zero throughout).
+  Scenario sc = Load("paper-formation-ca");
+  sc.duration_s = 10.0;
+  sc.vehicles[1].initial = Vector3d(sc.vehicles[0].initial[0], sc.vehicles[0].initial[1] - 2.0,
+                                    sc.vehicles[0].initial[2]);
+  double leader_ca = 0.0;
+  HarnessOptions opt;
+  opt.on_row = [&](const TelemetryRow& r) {
+    if (r.id == sc.LeaderId()) leader_ca = std::max(leader_ca, r.out.terms.u_ca.norm());
+  };
+  RunHarness(sc, opt);
+  CHECK(leader_ca > 10.0);  // N: eq. 27 at 2 m with the gain of 300
+  sc.collision_avoidance.enabled = false;
+  leader_ca = 0.0;
+  RunHarness(sc, opt);
+  CHECK(leader_ca == 0.0);
+}
+
+TEST_CASE("own-state delay: the yaw limit cycle is caught, the compensation removes it",
+          "[harness][own_state]") {
+  Scenario sc = Load("paper-complete");
+  sc.faults.stale_after_periods = 100;  // the control law, not the failsafe
+  SECTION("20 ms uncompensated: a limit cycle at the yaw limit, the distances hardly notice") {
+    sc.channel.own_state.delay_s = 0.02;
+    sc.onboard.predict_own_state = false;
+    const HarnessResult r = RunHarness(sc, {});
+    const nlohmann::json& s = r.summary;
+    REQUIRE(s["unstable"].is_object());
+    CHECK_THAT(s["unstable"]["reason"].get<std::string>(), Catch::Contains("yaw loop unstable"));
+    CHECK(s["diverged"].is_null());                  // nothing blows up ...
+    CHECK(s["converged_time_s"].is_number());        // ... the pair distances converge ...
+    CHECK(s["heading_error_rms_deg"].get<double>() > 20.0);  // ... the heading does not
+    CHECK(s["saturated_fraction_max"].get<double>() > 0.5);
+  }
+  SECTION("50 ms compensated: heading error under 2°, no axis at a limit 5 % of the time") {
+    sc.channel.own_state.delay_s = 0.05;
+    sc.onboard.predict_own_state = true;
+    const HarnessResult r = RunHarness(sc, {});
+    const nlohmann::json& s = r.summary;
+    CHECK(s["unstable"].is_null());
+    CHECK(s["diverged"].is_null());
+    REQUIRE(s["converged_time_s"].is_number());
+    CHECK(s["heading_error_rms_deg"].get<double>() < 2.0);
+    CHECK(s["saturated_fraction_max"].get<double>() < 0.05);
+  }
+  SECTION("without delay the compensation changes nothing, to the bit") {
+    sc.duration_s = 20.0;
+    sc.onboard.predict_own_state = true;
+    const Trace on = Record(sc);
+    sc.onboard.predict_own_state = false;
+    const Trace off = Record(sc);
+    REQUIRE(on.p.size() == off.p.size());
+    for (std::size_t k = 0; k < on.p.size(); ++k)
+      for (std::size_t i = 0; i < on.p[k].size(); ++i) REQUIRE(on.p[k][i] == off.p[k][i]);
+  }
+}
+
+TEST_CASE("no shipped scenario is flagged: a clean run is never unstable", "[harness][own_state]") {
+  for (const char* name : {"paper-formation", "paper-formation-ca", "paper-obstacle",
+                           "paper-obstacle-no-detour", "paper-narrow-area", "paper-complete",
+                           "crossing", "crossing-no-ca", "crossing-5", "crossing-10", "wedge-10",
+                           "bluerov2-depth"}) {
+    INFO(name);
+    nlohmann::json s;
+    Record(Load(name), &s);
+    CHECK(s["unstable"].is_null());
+    CHECK(s["diverged"].is_null());
+    CHECK(s["saturated_fraction_max"].get<double>() < 0.01);
+  }
 }
 
 TEST_CASE("collision avoidance on the paper's own initial states", "[harness][paper]") {
