@@ -277,7 +277,9 @@ void OnboardController::Compute(const Measurement& m, OnboardOutput& out) {
   // since (own-state delay compensation).
   double psi = m.psi;
   Vector3d nu = m.nu;
-  if (cfg_.predict_own_state && !stale && out.own_age_s > 0.0) {
+  // Sensor clocks tick in nanoseconds: an age under a microsecond is a
+  // fresh sample (nothing to predict, and the same bits in every process).
+  if (cfg_.predict_own_state && !stale && out.own_age_s > 1e-6) {
     out.own_predicted = own_predictor_.Predict(m.own_stamp_s, m.psi, m.nu, m.t_s, psi, nu);
   }
 

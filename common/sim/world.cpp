@@ -152,6 +152,12 @@ int World::IndexOf(int id) const {
   return -1;
 }
 
+double World::SensorStamp(double t) {
+  // Sensor clocks tick in integer nanoseconds (as the wire does), so a
+  // stamp means the same double in every process.
+  return static_cast<double>(std::llround(t * 1e9)) / 1e9;
+}
+
 bool World::InCameraView(int i, int j, Vector2d& rel_b) const {
   const VehicleState& me = truth_[i].state;
   const CameraSpec& cam = s_.sensors.camera;
@@ -188,9 +194,7 @@ void World::ObserveVehicles(int i, Measurement& m) {
     // component) so a run is reproducible from its seed.
     std::sort(in_view_.begin(), in_view_.begin() + n_seen,
               [](const auto& a, const auto& b) { return a.second < b.second; });
-    // Sensor clocks tick in integer nanoseconds (as the wire does), so a
-    // stamp means the same double in every process.
-    const double stamp = static_cast<double>(std::llround(t * 1e9)) / 1e9;
+    const double stamp = SensorStamp(t);
     for (int k = 0; k < n_seen; ++k) {
       const int j = in_view_[static_cast<std::size_t>(k)].second;
       const VehicleState& other = truth_[j].state;
@@ -281,7 +285,8 @@ void World::Measure(int i, Measurement& m) {
   // gets the newest one delivered by now (held when late or lost).
   if (const auto at = own_links_[i].Offer(t)) {
     own_queue_[i].push_back(
-        {*at, seq_++, OwnSample{me.eta[2], me.nu, t, me.z, model6_ ? DepthRate(me) : 0.0}});
+        {*at, seq_++, OwnSample{me.eta[2], me.nu, SensorStamp(t), me.z,
+                                model6_ ? DepthRate(me) : 0.0}});
   }
   TakeDue(own_queue_[i], t, [&](const OwnSample& o) { own_latest_[i] = o; });
   m.own_stamp_s = own_latest_[i].taken_s;

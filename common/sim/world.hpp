@@ -116,6 +116,8 @@ class World {
     double taken_s = 0.0;  // when the sensors took it (run clock)
     double depth = 0.0, depth_rate = 0.0;  // pressure sensor (6-DOF)
   };
+  /// A sensor's time stamp of run time t: integer nanoseconds, as on the wire.
+  static double SensorStamp(double t);
   /// True when vehicle j is in vehicle i's camera range and field of view;
   /// rel_b is then j's position relative to i in i's body frame (m).
   bool InCameraView(int i, int j, Vector2d& rel_b) const;

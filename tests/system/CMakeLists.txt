@@ -159,3 +159,8 @@ shoal_system_test(NAME recorder_gone DOMAIN 203 SERIAL
                   TEST test_recorder.Recorder.test_a_recorder_gone_past_its_lease_holds_nothing_up_and_counts_its_gap)
 shoal_system_test(NAME recorder_still DOMAIN 204 SERIAL
                   TEST test_recorder.Recorder.test_a_recorder_that_does_not_move_is_waited_for_only_so_long)
+# Safety (test_safety.py): avoidance across the graph, d_in, the yaw loop.
+shoal_system_test(NAME crossing_across_graph DOMAIN 205 TIMEOUT 300
+                  TEST test_safety.Safety.test_crossing_drones_outside_the_graph_keep_clear_or_the_run_fails)
+shoal_system_test(NAME own_state_delay DOMAIN 206 TIMEOUT 300
+                  TEST test_safety.Safety.test_own_state_delay_unstable_yaw_is_caught_and_compensated)
