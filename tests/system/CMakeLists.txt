@@ -162,5 +162,7 @@ shoal_system_test(NAME recorder_still DOMAIN 204 SERIAL
 # Safety (test_safety.py): avoidance across the graph, d_in, the yaw loop.
 shoal_system_test(NAME crossing_across_graph DOMAIN 205 TIMEOUT 300
                   TEST test_safety.Safety.test_crossing_drones_outside_the_graph_keep_clear_or_the_run_fails)
+shoal_system_test(NAME sweep_own_state DOMAIN 207 TIMEOUT 600
+                  TEST test_sweep.Sweep.test_an_own_state_sweep_maps_the_boundary_with_and_without_compensation)
 shoal_system_test(NAME own_state_delay DOMAIN 206 TIMEOUT 300
                   TEST test_safety.Safety.test_own_state_delay_unstable_yaw_is_caught_and_compensated)

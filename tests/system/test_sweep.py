@@ -42,6 +42,19 @@ class Sweep(ShoalTestCase):
             self.assertIn(x["result"], ("ok", "failed"), key)
             self.assertTrue(math.isfinite(float(x["pair_error_rms_m"])), key)
             self.assertTrue(math.isfinite(float(x["min_pair_distance_m"])), key)
+            self.assertTrue(math.isfinite(float(x["heading_error_rms_deg"])), key)
+            # Holding the last image as taken (the paper's law fed raw camera
+            # data) delays the relative heading the yaw loop closes on: a limit
+            # cycle at the yaw limit, whatever the pair distances say. Predicted
+            # neighbours fly clean.
+            if key[2] == "hold":
+                self.assertEqual(x["result"], "failed", key)
+                self.assertIn("yaw loop unstable", x["reason"], key)
+                self.assertNotEqual(x["unstable_at_s"], "", key)
+            else:
+                self.assertEqual(x["unstable_at_s"], "", key)
+                self.assertLess(float(x["heading_error_rms_deg"]), 2.0, key)
+                self.assertLess(float(x["saturated_fraction_max"]), 0.05, key)
         err = {k: float(x["pair_error_rms_m"]) for k, x in rows.items()}
         clean = err[(0.0, 0.0, "constant_velocity")]
         # The clean run is better than 30 % burst loss with 200 ms delay ...
@@ -123,3 +136,34 @@ class Sweep(ShoalTestCase):
                              env=self.env, capture_output=True, text=True, timeout=60)
         self.assertEqual(bad.returncode, 2)
         self.assertIn("--retries 11: must be within 0-10", bad.stderr)
+
+    def test_an_own_state_sweep_maps_the_boundary_with_and_without_compensation(self) -> None:
+        """Own-state delay as a sweep axis: uncompensated, 20 ms already bangs
+        the yaw between its limits; compensated, 50 ms flies clean."""
+        out = self.out / "own"
+        r = subprocess.run(
+            [sys.executable, str(SWEEP), "--out", str(out), "--bin-dir", str(self.bin),
+             "--domain-base", str(self.domain), "--delays", "0", "--losses", "0",
+             "--predictions", "constant_velocity", "--own-delays", "0,0.02,0.05",
+             "--own-predictions", "model,none", "--seeds", "1", "--duration-s", "60",
+             "--jobs", "2"],
+            env=self.env, capture_output=True, text=True, timeout=540, check=False)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        rows = {(float(x["own_delay_s"]), x["own_prediction"]): x
+                for x in rows_of(out / "results.csv")}
+        # Without delay the compensation has nothing to do: that point runs once.
+        self.assertEqual(set(rows), {(0.0, "model"), (0.02, "model"), (0.05, "model"),
+                                     (0.02, "none"), (0.05, "none")})
+        for key in ((0.0, "model"), (0.02, "model"), (0.05, "model")):
+            self.assertEqual(rows[key]["result"], "ok", (key, rows[key]["reason"]))
+            self.assertLess(float(rows[key]["heading_error_rms_deg"]), 2.0, key)
+        for key in ((0.02, "none"), (0.05, "none")):
+            self.assertEqual(rows[key]["result"], "failed", key)
+            self.assertIn("yaw loop unstable", rows[key]["reason"], key)
+            self.assertGreater(float(rows[key]["saturated_fraction_max"]), 0.5, key)
+        self.assertGreater((out / "sweep_own_state.png").stat().st_size, 100)
+        table = (out / "sweep_own_state.md").read_text()
+        self.assertIn("own state model, neighbours constant velocity: tolerates ≥ 50 ms", table)
+        self.assertIn("own state none, neighbours constant velocity: tolerates ≥ 0 ms", table)
+        # The camera figures need a camera grid: none here.
+        self.assertFalse((out / "sweep_pair_error.png").exists())
