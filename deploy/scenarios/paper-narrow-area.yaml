@@ -1,7 +1,11 @@
 # Pham et al. 2020, Figure 6: the complete simulation scenario of the paper -
 # the triangle of side 10 m forms, tracks the reference and shrinks to
-# h - delta = 6 m to cross a narrow area (h = 8 m, delta = 2 m, eq. 30),
-# t = 120 -> 170 s in the paper, then recovers. Collision avoidance on.
+# h - delta = 6 m to cross a narrow area (h = 8 m, delta = 2 m, eq. 30), then
+# recovers. Collision avoidance on. The paper shrinks over t = 120 -> 170 s
+# without saying what triggers it; here the leader's passage sensor does,
+# 4 m before the entrance (the leader is 8.66 m ahead of the reference), and
+# the formation stays shrunk until its full-size tail is past the exit:
+# about 52 -> 201 s.
 name: paper-narrow-area
 seed: 1
 duration_s: 220
