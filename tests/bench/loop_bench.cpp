@@ -121,8 +121,25 @@ void BM_PlantPeriod6Dof(benchmark::State& state) {
 }
 BENCHMARK(BM_PlantPeriod6Dof);
 
+// The plant's period for the 30-drone grid mid-way through its change into a
+// column: 30 measurements, each camera image (every fifth step: 50 Hz
+// control, 10 Hz camera) with every vehicle in view — 29 observations per
+// drone, not only its two graph neighbours — and the sonar's hulls.
+void BM_PlantPeriod30(benchmark::State& state) {
+  Mission mission(150.0, "grid-30-column");
+  Measurement m;
+  for (auto _ : state) {
+    for (int i = 0; i < mission.world.size(); ++i) mission.world.Measure(i, m);
+    mission.world.Advance();
+    benchmark::DoNotOptimize(m);
+  }
+  SetBudget(state, mission.world.control_period());
+}
+BENCHMARK(BM_PlantPeriod30);
+
 // One follower's step in the 30-drone grid mid-way through its change into a
-// column (δ(t) and δ̇(t) of the schedule, two neighbours).
+// column (δ(t) and δ̇(t) of the schedule, two neighbours, and every vehicle
+// it sees in the avoidance term).
 void BM_FollowerStepShapeChange(benchmark::State& state) {
   Mission mission(150.0, "grid-30-column");
   mission.world.Measure(29, mission.m);
