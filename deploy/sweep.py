@@ -29,7 +29,6 @@ import itertools
 import json
 import math
 import os
-import re
 import shutil
 import signal
 import subprocess
@@ -37,6 +36,8 @@ import sys
 import threading
 import time
 from pathlib import Path
+
+import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 LAUNCHER = ROOT / "deploy" / "launch.py"
@@ -116,8 +117,10 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     if not a.own_predictions:
         p.error("--own-predictions: give at least one mode")
     for x in a.own_delays:
-        if not 0.0 <= x <= 10.0:
-            p.error(f"--own-delays: {x} is not within 0-10 s")
+        # The drones' own-state prediction remembers 256 control periods
+        # (2.56 s at 100 Hz): beyond, it would only guess.
+        if not 0.0 <= x <= 2.0:
+            p.error(f"--own-delays: {x} is not within 0-2 s")
     for x in a.delays:
         if not 0.0 <= x <= 60.0:
             p.error(f"--delays: {x} is not within 0-60 s")
@@ -166,12 +169,24 @@ def grid(a: argparse.Namespace) -> list[dict]:
     return points
 
 
+def top_level(base_text: str, key: str) -> dict:
+    """The mapping of a one-line (flow style) top-level key of the base
+    scenario ({} when absent or not a mapping)."""
+    for line in base_text.splitlines():
+        if line.startswith(key + ":"):
+            try:
+                value = yaml.safe_load(line.split(":", 1)[1])
+            except yaml.YAMLError:
+                return {}
+            return value if isinstance(value, dict) else {}
+    return {}
+
+
 def control_hz(base_text: str) -> float:
-    """The base scenario's control rate (rates: {control_hz: ...}), 100 Hz if unset."""
-    m = re.search(r"control_hz\s*:\s*([0-9.eE+-]+)", base_text)
+    """The base scenario's control rate (rates.control_hz), 100 Hz if unset."""
     try:
-        return float(m.group(1)) if m else 100.0
-    except ValueError:
+        return float(top_level(base_text, "rates").get("control_hz", 100.0))
+    except (TypeError, ValueError):
         return 100.0
 
 
@@ -183,14 +198,14 @@ def variant(base_text: str, p: dict, duration: float | None) -> str:
     """
     lines = []
     src = base_text.splitlines()
+    own = p.get("own_delay_s", 0.0)
+    swept = ("seed", "duration_s", "channel", "onboard") + (("faults",) if own > 0 else ())
     for k, line in enumerate(src):
         key = line.split(":", 1)[0].strip()
-        if key in ("seed", "duration_s", "channel", "onboard", "faults") \
-                and not line.startswith(" ") \
+        if key in swept and not line.startswith(" ") \
                 and line.split(":", 1)[1].split("#")[0].strip() == "":
             raise SystemExit(f"shoal-sweep: the base scenario's '{key}' (line {k + 1}) is a "
                              f"block; write it on one line (flow style) to sweep over it")
-    own = p.get("own_delay_s", 0.0)
     replaced = ("seed", "channel", "onboard") + (("faults",) if own > 0 else ())
     for line in src:
         key = line.split(":", 1)[0].strip()
@@ -210,8 +225,11 @@ def variant(base_text: str, p: dict, duration: float | None) -> str:
     if own > 0:
         # Stale past the delay plus the default margin (3 periods): the run
         # measures the control law, not the failsafe.
-        periods = math.ceil(own * control_hz(base_text) - 1e-9) + 3
-        lines.append(f"faults: {{stale_after_periods: {periods}}}")
+        # The base's other fault settings are kept.
+        faults = top_level(base_text, "faults")
+        faults["stale_after_periods"] = math.ceil(own * control_hz(base_text) - 1e-9) + 3
+        lines.append("faults: " + yaml.safe_dump(faults, default_flow_style=True,
+                                                 width=10**6).strip())
     return "\n".join(lines) + "\n"
 
 

@@ -42,10 +42,11 @@ struct ObstacleObservation {
   /// difference (obstacle − drone) in the drone's body frame (m/s); the
   /// sonar's tracker estimates it. A fixed obstacle has v_io_b = −(own velocity).
   Vector2d v_io_b = Vector2d::Zero();
-  /// The sonar's classifier calls this contact a vehicle's hull: a vehicle
-  /// the camera does not see (out of its range or field of view) or a lost
-  /// one. A drone keeps its collision-avoidance distance from hulls (eq. 27)
-  /// as from the vehicles its camera sees.
+  /// The sonar's classifier calls this contact a live vehicle's hull, one
+  /// the camera does not see (out of its range or field of view). A drone
+  /// keeps its collision-avoidance distance from it (eq. 27) as from the
+  /// vehicles its camera sees; it is no obstacle (no repulsion, no detour).
+  /// A lost vehicle, adrift, is an obstacle (hull = false).
   bool hull = false;
 };
 

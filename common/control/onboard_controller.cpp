@@ -106,6 +106,55 @@ int OnboardController::MemberIndex(int id) const {
   return -1;
 }
 
+void OnboardController::UpdateTracks(const Measurement& m) {
+  // Camera observations -> tracks (odometry frame), combined with the own
+  // state at the image time.
+  for (int k = 0; k < m.n_neighbours && k < kMaxNeighbours; ++k) {
+    const NeighbourObservation& o = m.neighbours[k];
+    // A non-finite observation is invalid: it never replaces a good track.
+    if (!o.p_ij_b.allFinite() || !o.v_ij_b.allFinite() || !std::isfinite(o.psi_ij) ||
+        !std::isfinite(o.r_ij) || !std::isfinite(o.stamp_s) || o.stamp_s > m.t_s + 1e-9) {
+      continue;
+    }
+    Track* tr = FindTrack(o.id);
+    if (tr == nullptr || (tr->valid && o.stamp_s <= tr->stamp)) continue;
+    const OwnSample& at = OwnAt(o.stamp_s);
+    const Matrix2d r = Rot2(at.psi);
+    tr->valid = true;
+    tr->stamp = o.stamp_s;
+    tr->q = at.p_odo + r * o.p_ij_b;
+    tr->v_n = at.v_n + r * o.v_ij_b;
+    tr->psi = WrapAngle(at.psi + o.psi_ij);
+    tr->r = at.r + o.r_ij;
+    tr->z = at.depth + o.dz;
+    tr->z_rate = at.depth_rate + o.dz_rate;
+    // The observation as taken, rotated to NED with the heading of then.
+    tr->held.p_n = r * o.p_ij_b;
+    tr->held.v_n = r * o.v_ij_b;
+    tr->held.psi = o.psi_ij;
+    tr->held.r = o.r_ij;
+  }
+}
+
+int OnboardController::SortContacts(const Measurement& m, int& n_rel) {
+  // Live vehicles' hulls the sonar reports (the camera does not see them)
+  // are kept clear of by eq. 27, unless a vehicle in view already stands
+  // there; every other contact is an obstacle.
+  int n_obstacles = 0;
+  for (int k = 0; k < std::clamp(m.n_obstacles, 0, kMaxObstacles); ++k) {
+    const ObstacleObservation& ob = m.obstacles[k];
+    if (!ob.hull) {
+      obstacles_[n_obstacles++] = ob;
+      continue;
+    }
+    if (!ob.p_io_b.allFinite()) continue;
+    bool seen = false;
+    for (int r = 0; r < n_rel && !seen; ++r) seen = (rel_b_[r] - ob.p_io_b).norm() < kSameVehicleM;
+    if (!seen) rel_b_[n_rel++] = ob.p_io_b;
+  }
+  return n_obstacles;
+}
+
 OnboardController::Track* OnboardController::FindTrack(int id) {
   if (id == cfg_.id) return nullptr;
   for (int t = 0; t < n_tracks_; ++t)
@@ -219,7 +268,9 @@ bool OnboardController::LeaderReference(const Measurement& m, ReferenceState& re
   if (cfg_.obstacle_avoidance.enabled && m.has_fix && !detour_.active) {
     for (int k = 0; k < m.n_obstacles; ++k) {
       const ObstacleObservation& ob = m.obstacles[k];
-      if (!ob.p_io_b.allFinite() || ob.p_io_b.norm() > cfg_.obstacle_avoidance.r_in) continue;
+      // A live vehicle's hull is kept clear of by eq. 27, never planned around.
+      if (ob.hull || !ob.p_io_b.allFinite() || ob.p_io_b.norm() > cfg_.obstacle_avoidance.r_in)
+        continue;
       // A moving obstacle (its NED velocity: own velocity plus the relative
       // one) is no fixed point to plan a path around: the drones' own
       // repulsion keeps clear of it.
@@ -296,32 +347,7 @@ void OnboardController::Compute(const Measurement& m, OnboardOutput& out) {
     own_head_ = (own_head_ + 1) % kOwnHistory;
   }
 
-  // Camera observations -> tracks (odometry frame).
-  for (int k = 0; k < m.n_neighbours && k < kMaxNeighbours; ++k) {
-    const NeighbourObservation& o = m.neighbours[k];
-    // A non-finite observation is invalid: it never replaces a good track.
-    if (!o.p_ij_b.allFinite() || !o.v_ij_b.allFinite() || !std::isfinite(o.psi_ij) ||
-        !std::isfinite(o.r_ij) || !std::isfinite(o.stamp_s) || o.stamp_s > m.t_s + 1e-9) {
-      continue;
-    }
-    Track* tr = FindTrack(o.id);
-    if (tr == nullptr || (tr->valid && o.stamp_s <= tr->stamp)) continue;
-    const OwnSample& at = OwnAt(o.stamp_s);
-    const Matrix2d r = Rot2(at.psi);
-    tr->valid = true;
-    tr->stamp = o.stamp_s;
-    tr->q = at.p_odo + r * o.p_ij_b;
-    tr->v_n = at.v_n + r * o.v_ij_b;
-    tr->psi = WrapAngle(at.psi + o.psi_ij);
-    tr->r = at.r + o.r_ij;
-    tr->z = at.depth + o.dz;
-    tr->z_rate = at.depth_rate + o.dz_rate;
-    // The observation as taken, rotated to NED with the heading of then.
-    tr->held.p_n = r * o.p_ij_b;
-    tr->held.v_n = r * o.v_ij_b;
-    tr->held.psi = o.psi_ij;
-    tr->held.r = o.r_ij;
-  }
+  UpdateTracks(m);
 
   // Formation scale: whoever leads decides (eq. 30) and broadcasts; the
   // others follow the latest acoustic command of the one leading.
@@ -384,15 +410,7 @@ void OnboardController::Compute(const Measurement& m, OnboardOutput& out) {
     }
     oldest = std::max(oldest, age);
   }
-  // Hulls the sonar reports (vehicles the camera does not see, lost ones)
-  // are kept clear of too, unless a vehicle in view already stands there.
-  for (int k = 0; k < std::clamp(m.n_obstacles, 0, kMaxObstacles); ++k) {
-    const ObstacleObservation& ob = m.obstacles[k];
-    if (!ob.hull || !ob.p_io_b.allFinite()) continue;
-    bool seen = false;
-    for (int r = 0; r < n_rel && !seen; ++r) seen = (rel_b_[r] - ob.p_io_b).norm() < kSameVehicleM;
-    if (!seen) rel_b_[n_rel++] = ob.p_io_b;
-  }
+  const int n_obstacles = SortContacts(m, n_rel);
   out.neighbours_used = n_links;
   out.oldest_observation_age_s = oldest;
   if (!leads && n_graph_ > 0 && n_links == 0) {
@@ -460,8 +478,8 @@ void OnboardController::Compute(const Measurement& m, OnboardOutput& out) {
   in.delta_rate_i = scale * delta.Rate(self_, m.t_s);
   in.links = std::span<const ConsensusLink>(links_.data(), n_links);
   in.neighbours_b = std::span<const Vector2d>(rel_b_.data(), n_rel);
-  in.obstacles = std::span<const ObstacleObservation>(
-      m.obstacles.data(), static_cast<std::size_t>(std::clamp(m.n_obstacles, 0, kMaxObstacles)));
+  in.obstacles = std::span<const ObstacleObservation>(obstacles_.data(),
+                                                     static_cast<std::size_t>(n_obstacles));
   in.formation_scale = scale;
   if (ctrl_.Step(in, dt, out.terms) != StepStatus::kOk) out.mode |= kModeInvalidInput;
   out.tau = out.terms.tau;

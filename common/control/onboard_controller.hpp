@@ -176,6 +176,11 @@ class OnboardController {
   /// Index of a member in cfg_.formation (−1 when unknown).
   int MemberIndex(int id) const;
   void Compute(const Measurement& m, OnboardOutput& out);
+  /// Camera observations into the tracks (every vehicle in view).
+  void UpdateTracks(const Measurement& m);
+  /// Sonar contacts: live vehicles' hulls join rel_b_ (eq. 27; n_rel grows),
+  /// the rest go to obstacles_. Returns the number of obstacles.
+  int SortContacts(const Measurement& m, int& n_rel);
   /// psi: own heading at the control instant (rad, NED).
   void UpdateLeaderFormation(const Measurement& m, double psi);
   bool LeaderReference(const Measurement& m, ReferenceState& ref);
@@ -201,6 +206,7 @@ class OnboardController {
   std::array<HeaveLink, kMaxNeighbours + 1> heave_links_{};
   HeaveGains heave_gains_;
   std::array<Vector2d, kMaxNeighbours + kMaxObstacles> rel_b_{};  // vehicles to keep clear of, body frame
+  std::array<ObstacleObservation, kMaxObstacles> obstacles_{};     // sonar contacts that are obstacles
   int self_ = 0;  // own index in cfg_.formation
   double last_acoustic_s_ = -1e9;
   double scale_command_ = 1.0;

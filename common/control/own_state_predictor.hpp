@@ -5,8 +5,9 @@
 // step beyond the paper.
 //
 // Why: the paper's gains leave the follower yaw loop (inertia 0.12 kg·m²,
-// in-degree 2) only about 20 ms of delay margin on the vehicle's own heading
-// and velocity; past it the yaw moment bangs between the thrust limits. The
+// in-degree 2) only 10–20 ms of delay margin on the vehicle's own heading
+// and velocity (10 ms flies, 20 ms does not); past it the yaw moment bangs
+// between the thrust limits. The
 // camera's delay is already compensated (neighbours are predicted at
 // constant velocity); this does the same for the own state, whose delay the
 // controller sees in the sample's stamp (Measurement::own_stamp_s).
@@ -44,7 +45,9 @@ struct OwnModel {
 class OwnStatePredictor {
  public:
   /// Commands remembered: 256 control periods (2.56 s at 100 Hz), far past
-  /// any own-state delay the stale check lets through.
+  /// the stale check's default (3 periods) and the sweep's limit on
+  /// own-state delays (2 s); over a longer delay the oldest kept command
+  /// stands in for the dropped ones.
   static constexpr int kHistory = 256;
 
   explicit OwnStatePredictor(const OwnModel& model);  ///< validates model
@@ -71,9 +74,6 @@ class OwnStatePredictor {
     double t = 0.0;
     Vector3d tau = Vector3d::Zero();
   };
-  /// Index of the newest command at or before t (−1: none).
-  int CommandAt(double t) const noexcept;
-
   OwnModel model_;
   std::array<Command, kHistory> hist_{};
   int head_ = 0;   // next slot to write

@@ -56,9 +56,9 @@ struct MetricsOptions {
   /// second (3 times in a window). Measured here: in the shipped scenarios
   /// no drone's yaw is ever at its limit (0 % in every window); a 20 ms
   /// own-state delay sits at the limit 85 % of the first window and reverses
-  /// 17 times a second; neighbour images held as taken (hold) 50–96 %, at
-  /// 12 reversals a second with fresh images down to 1 a second with 0.5 s
-  /// old ones (the cycle slows with the delay). A manoeuvre at the limit
+  /// 17 times a second; neighbour images held as taken (hold) 50–91 %, at
+  /// 12 reversals a second with fresh images down to 0.8 a second with
+  /// 0.5 s old ones (the cycle slows with the delay). A manoeuvre at the limit
   /// (a hard turn) holds one sign: no reversals.
   double unstable_window_s = 5.0;
   double unstable_saturation = 0.5;

@@ -80,10 +80,13 @@ World::World(const Scenario& s)
     model6_.emplace(s.vehicle6);
     alloc6_.emplace(s.vehicle6);
   }
+  const size_t n = truth_.size();
   for (const VehicleSpec& v : s.vehicles) {
     has_fix_.push_back(s.SensesReference(v.id));
+    std::vector<bool> row(n, false);
+    for (int j : s.Senses(v.id)) row[static_cast<std::size_t>(IndexOf(j))] = true;
+    senses_.push_back(row);
   }
-  const size_t n = truth_.size();
   enum Kind { kCamera = 1, kOwnState = 2, kAcoustic = 3 };
   camera_links_.resize(n);
   acoustic_links_.resize(n);
@@ -179,11 +182,13 @@ void World::ObserveVehicles(int i, Measurement& m) {
     // not the sensing graph lists it: the graph says whom the consensus uses,
     // not whom a drone can see (and must not hit). Beyond the IDL's bound
     // the nearest are kept.
+    // The graph's neighbours come first (the consensus needs them), then
+    // the nearest of the others.
     int n_seen = 0;
     for (int j = 0; j < size(); ++j) {
       Vector2d rel_b;
       if (j == i || !InCameraView(i, j, rel_b)) continue;
-      in_view_[static_cast<std::size_t>(n_seen++)] = {rel_b.norm(), j};
+      in_view_[static_cast<std::size_t>(n_seen++)] = {senses_[i][j] ? 0 : 1, rel_b.norm(), j};
     }
     if (n_seen > kMaxNeighbours) {
       std::nth_element(in_view_.begin(), in_view_.begin() + kMaxNeighbours,
@@ -193,10 +198,10 @@ void World::ObserveVehicles(int i, Measurement& m) {
     // Noise is drawn in a fixed order (vehicle, neighbour by index,
     // component) so a run is reproducible from its seed.
     std::sort(in_view_.begin(), in_view_.begin() + n_seen,
-              [](const auto& a, const auto& b) { return a.second < b.second; });
+              [](const auto& a, const auto& b) { return std::get<2>(a) < std::get<2>(b); });
     const double stamp = SensorStamp(t);
     for (int k = 0; k < n_seen; ++k) {
-      const int j = in_view_[static_cast<std::size_t>(k)].second;
+      const int j = std::get<2>(in_view_[static_cast<std::size_t>(k)]);
       const VehicleState& other = truth_[j].state;
       NeighbourObservation o;
       o.id = truth_[j].id;
@@ -221,7 +226,13 @@ void World::ObserveVehicles(int i, Measurement& m) {
     }
   }
   // What arrives now: for each neighbour only its newest image (an older one
-  // arriving with it is superseded).
+  // arriving with it is superseded). Past the bound, a graph neighbour
+  // takes the place of another vehicle.
+  const std::vector<bool>& senses = senses_[i];
+  auto graph = [&](int id) {
+    const int j = IndexOf(id);
+    return j >= 0 && senses[static_cast<std::size_t>(j)];
+  };
   TakeDue(camera_queue_[i], t, [&](const NeighbourObservation& o) {
     for (int k = 0; k < m.n_neighbours; ++k) {
       if (m.neighbours[k].id == o.id) {
@@ -229,7 +240,17 @@ void World::ObserveVehicles(int i, Measurement& m) {
         return;
       }
     }
-    if (m.n_neighbours < kMaxNeighbours) m.neighbours[m.n_neighbours++] = o;
+    if (m.n_neighbours < kMaxNeighbours) {
+      m.neighbours[m.n_neighbours++] = o;
+      return;
+    }
+    if (!graph(o.id)) return;
+    for (int k = 0; k < m.n_neighbours; ++k) {
+      if (!graph(m.neighbours[k].id)) {
+        m.neighbours[k] = o;
+        return;
+      }
+    }
   });
 }
 
@@ -264,14 +285,17 @@ void World::SenseContacts(int i, Measurement& m) {
   };
   for (const ObstacleSpec& ob : s_.obstacles) contact(ob.At(t) - p_i, ob.velocity, ob.radius, false);
   // Vehicles are hulls to the sonar. A lost one is a hull adrift, reported
-  // like any obstacle, so the one leading plans its detour around it
-  // (Algorithm 1); a live one the camera does not see (behind it, or beyond
-  // its range) is reported too, so the drone keeps clear of it.
+  // as an obstacle, so the one leading plans its detour around it
+  // (Algorithm 1). A live one the camera does not see (behind it, or beyond
+  // its range) is reported as a vehicle's hull (hull = true): the drone
+  // keeps its avoidance distance from it (eq. 27), and neither plans a
+  // detour around it nor treats it as an obstacle.
   for (int j = 0; j < size(); ++j) {
     Vector2d rel_b;
     if (j == i || (!lost_[j] && InCameraView(i, j, rel_b))) continue;
     const VehicleState& hull = truth_[j].state;
-    contact(hull.eta.head<2>() - p_i, Rot2(hull.eta[2]) * hull.nu.head<2>(), kHullRadiusM, true);
+    contact(hull.eta.head<2>() - p_i, Rot2(hull.eta[2]) * hull.nu.head<2>(), kHullRadiusM,
+            !lost_[j]);
   }
 }
 

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <random>
+#include <tuple>
 #include <vector>
 
 #include "channel/channel.hpp"
@@ -142,8 +143,11 @@ class World {
   std::vector<std::vector<channel::Link>> acoustic_links_;  // [from][to]
   std::vector<std::vector<Pending<NeighbourObservation>>> camera_queue_;
   std::vector<std::vector<Pending<OwnSample>>> own_queue_;
-  std::vector<OwnSample> own_latest_;
-  std::vector<std::pair<double, int>> in_view_;  // (range, index) of one image; sized once  // the own state the drone's sensors last delivered
+  std::vector<OwnSample> own_latest_;  // the own state the drone's sensors last delivered
+  // One image's vehicles in view: (graph neighbour first: 0, else 1; range;
+  // index). Sized once, so an image never allocates.
+  std::vector<std::tuple<int, double, int>> in_view_;
+  std::vector<std::vector<bool>> senses_;  // [i][j]: i senses j (graph.senses)
   std::vector<std::vector<Pending<AcousticMessage>>> inbox_;
   std::uint64_t seq_ = 0;
   std::uint64_t acoustic_out_of_range_ = 0;

@@ -304,7 +304,8 @@ def plot_own_state(rows: list[dict], path: Path, table_path: Path) -> str:
             tolerated = d
         summary.append(f"own state {own}, neighbours {nb.replace('_', ' ')}: "
                        + (f"tolerates ≥ {tolerated * 1000:g} ms" if math.isfinite(tolerated)
-                          else "fails even without delay"))
+                          else f"tolerates none of the delays swept (from "
+                               f"{series[0][0] * 1000:g} ms)"))
     text = "\n".join(lines) + "\n\n" + "\n".join(f"- {x}" for x in summary) + "\n"
     table_path.write_text(text)
     return text
@@ -320,7 +321,7 @@ def main(argv: list[str]) -> int:
         print(f"plot_sweep: {results}: no such file", file=sys.stderr)
         return 1
     everything = load(results)
-    if len({own_delay(r) for r in everything}) > 1:
+    if any(own_delay(r) > 0 for r in everything):
         print(plot_own_state(everything, a.sweep / "sweep_own_state.png",
                              a.sweep / "sweep_own_state.md"))
     # The camera figures: the points without own-state delay.
