@@ -1153,6 +1153,8 @@ NeighbourObservation Seen(int id, const Vector2d& p_ij_b, double stamp) {
   return o;
 }
 
+constexpr double kHullRadius = 0.3;  // m, a BlueROV's half-length
+
 OnboardConfig WithAvoidance(OnboardConfig c) {
   c.collision_avoidance.enabled = true;
   c.collision_avoidance.d_in = 4.0;
@@ -1267,6 +1269,45 @@ TEST_CASE("A sonar hull is kept clear of unless a vehicle in view stands there",
   twice.Step(m, out);
   CHECK(out.terms.u_ca.x() ==
         Approx(-300.0 * RepulsionPhi(std::hypot(3.2, 0.1), 4.0, 7.0, 3.0) * 3.2 / std::hypot(3.2, 0.1)));
+}
+
+TEST_CASE("A live vehicle's hull is no obstacle: no repulsion, no detour", "[onboard][avoidance]") {
+  // The same contact 2 m ahead, as a live hull and as an obstacle, with the
+  // obstacle repulsion on: only the obstacle gets u_OA, only the hull eq. 27.
+  OnboardConfig c = WithAvoidance(FollowerConfig());
+  c.obstacle_repulsion.enabled = true;
+  Measurement m = At(0);
+  m.n_neighbours = 1;
+  m.neighbours[0] = LeaderInSlot(0.0);
+  m.n_obstacles = 1;
+  m.obstacles[0].p_io_b = Vector2d(2.0, 0.0);
+  m.obstacles[0].radius = 0.3;
+  OnboardOutput as_hull, as_obstacle;
+  m.obstacles[0].hull = true;
+  OnboardController(c).Step(m, as_hull);
+  m.obstacles[0].hull = false;
+  OnboardController(c).Step(m, as_obstacle);
+  CHECK(as_hull.terms.u_oa.isZero());
+  CHECK(as_hull.terms.u_ca.x() < 0.0);
+  CHECK(as_obstacle.terms.u_oa.x() < 0.0);
+  CHECK(as_obstacle.terms.u_ca.isZero());
+  // The leader plans no detour around a live hull on its path.
+  OnboardConfig lc = WithAvoidance(LeaderConfig());
+  lc.obstacle_avoidance.enabled = true;
+  OnboardController leader(lc);
+  OnboardOutput out;
+  Measurement l = LeaderAt(0);
+  l.n_obstacles = 1;
+  l.obstacles[0].p_io_b = Vector2d(5.0, 0.0);
+  l.obstacles[0].radius = kHullRadius;
+  l.obstacles[0].v_io_b = Vector2d::Zero();
+  l.obstacles[0].hull = true;
+  leader.Step(l, out);
+  CHECK_FALSE(out.detour_active);
+  l.obstacles[0].hull = false;  // the same contact as an obstacle: planned around
+  OnboardController leader2(lc);
+  leader2.Step(l, out);
+  CHECK(out.detour_active);
 }
 
 TEST_CASE("Own-state delay: predicted to the control instant with the commands sent",

@@ -99,6 +99,30 @@ TEST_CASE("the camera sees every vehicle in view, graph neighbour or not", "[wor
   CHECK(SeenIds(m) == std::vector<int>{2, 3});
 }
 
+TEST_CASE("a lost vehicle out of view is an obstacle to the sonar, not a live hull",
+          "[world][avoidance]") {
+  Scenario s = Base();
+  s.sensors.camera.fov_deg = 120.0;
+  s.sensors.sonar_range_m = 12.0;
+  World w(s);
+  w.SetLost(w.IndexOf(3), true);
+  Measurement m;
+  w.Measure(w.IndexOf(1), m);  // drone 2 east (live, out of view), drone 3 astern (lost)
+  int live = 0, adrift = 0;
+  for (int k = 0; k < m.n_obstacles; ++k) {
+    const ObstacleObservation& o = m.obstacles[k];
+    if (o.hull) {
+      ++live;
+      CHECK(o.p_io_b.isApprox(Vector2d(0, 10)));
+    } else if (o.p_io_b.isApprox(Vector2d(-10, 0))) {
+      ++adrift;
+      CHECK(o.radius == kHullRadiusM);
+    }
+  }
+  CHECK(live == 1);
+  CHECK(adrift == 1);
+}
+
 TEST_CASE("out of the camera's view, a vehicle in sonar range is a hull contact", "[world][avoidance]") {
   Scenario s = Base();
   s.sensors.camera.fov_deg = 120.0;  // ±60° about the bow; all three face north
@@ -134,7 +158,10 @@ TEST_CASE("more vehicles in view than the bound: the nearest are reported", "[wo
             std::to_string(-2 * (i - 1)) + ", 0]}\n";
   }
   yaml += "graph:\n  reference: [1]\n  senses: {";
-  for (int i = 2; i <= 40; ++i) yaml += std::to_string(i) + ": [" + std::to_string(i - 1) + "]" + (i < 40 ? ", " : "}\n");
+  // Drone 40, last in the line, senses the leader 78 m ahead: a graph
+  // neighbour keeps its place among the 32 however far it is.
+  for (int i = 2; i <= 40; ++i)
+    yaml += std::to_string(i) + ": [" + std::to_string(i < 40 ? i - 1 : 1) + "]" + (i < 40 ? ", " : "}\n");
   yaml += "reference: {waypoints: [[0, 0], [50, 0]], speed_mps: 0.2}\n";
   yaml += "sensors: {camera: {range_m: 100}}\n";
   World w(ParseScenario(yaml, "many.yaml"));
@@ -144,6 +171,11 @@ TEST_CASE("more vehicles in view than the bound: the nearest are reported", "[wo
   std::vector<int> expected;
   for (int i = 2; i < 2 + kMaxNeighbours; ++i) expected.push_back(i);
   CHECK(SeenIds(m) == expected);  // drones 2..33, the 32 nearest
+  w.Measure(w.IndexOf(40), m);
+  REQUIRE(m.n_neighbours == kMaxNeighbours);
+  expected = {1};
+  for (int i = 9; i <= 39; ++i) expected.push_back(i);  // and the 31 nearest
+  CHECK(SeenIds(m) == expected);
 }
 
 TEST_CASE("camera range and field of view limit what is seen", "[world]") {
