@@ -83,10 +83,10 @@ void BM_LeaderStep(benchmark::State& state) {
 }
 BENCHMARK(BM_LeaderStep);
 
-// The plant's share of one control period: 3 measurements and 10 RK4
-// substeps per vehicle.
-void BM_PlantPeriod(benchmark::State& state) {
-  Mission mission(60.0);
+/// The plant's share of one control period of `name` after `warm_s`
+/// seconds: every vehicle's measurement, then the integration.
+void PlantPeriod(benchmark::State& state, double warm_s, const std::string& name) {
+  Mission mission(warm_s, name);
   Measurement m;
   for (auto _ : state) {
     for (int i = 0; i < mission.world.size(); ++i) mission.world.Measure(i, m);
@@ -95,6 +95,10 @@ void BM_PlantPeriod(benchmark::State& state) {
   }
   SetBudget(state, mission.world.control_period());
 }
+
+// The plant's share of one control period: 3 measurements and 10 RK4
+// substeps per vehicle.
+void BM_PlantPeriod(benchmark::State& state) { PlantPeriod(state, 60.0, "paper-complete"); }
 BENCHMARK(BM_PlantPeriod);
 
 // The whole closed loop of the 3-drone mission for one period, in one process.
@@ -109,32 +113,14 @@ BENCHMARK(BM_ClosedLoopPeriod);
 // 3 measurements and 10 RK4 substeps of the 12-state model per vehicle, each
 // with the autopilot's levelling and the 8-thruster allocation. Compare with
 // BM_PlantPeriod (3-DOF) in the same run.
-void BM_PlantPeriod6Dof(benchmark::State& state) {
-  Mission mission(100.0, "bluerov2-depth");
-  Measurement m;
-  for (auto _ : state) {
-    for (int i = 0; i < mission.world.size(); ++i) mission.world.Measure(i, m);
-    mission.world.Advance();
-    benchmark::DoNotOptimize(m);
-  }
-  SetBudget(state, mission.world.control_period());
-}
+void BM_PlantPeriod6Dof(benchmark::State& state) { PlantPeriod(state, 100.0, "bluerov2-depth"); }
 BENCHMARK(BM_PlantPeriod6Dof);
 
 // The plant's period for the 30-drone grid mid-way through its change into a
 // column: 30 measurements, each camera image (every fifth step: 50 Hz
 // control, 10 Hz camera) with every vehicle in view — 29 observations per
 // drone, not only its two graph neighbours — and the sonar's hulls.
-void BM_PlantPeriod30(benchmark::State& state) {
-  Mission mission(150.0, "grid-30-column");
-  Measurement m;
-  for (auto _ : state) {
-    for (int i = 0; i < mission.world.size(); ++i) mission.world.Measure(i, m);
-    mission.world.Advance();
-    benchmark::DoNotOptimize(m);
-  }
-  SetBudget(state, mission.world.control_period());
-}
+void BM_PlantPeriod30(benchmark::State& state) { PlantPeriod(state, 150.0, "grid-30-column"); }
 BENCHMARK(BM_PlantPeriod30);
 
 // One follower's step in the 30-drone grid mid-way through its change into a
