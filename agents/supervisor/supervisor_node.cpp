@@ -709,6 +709,8 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   in.unstable_t_s = metrics_.unstable_time();
   in.lockstep = scenario_.clock == ClockMode::kLockstep;
   in.misses = s["misses"].get<long>();
+  if (s["delivery"].is_object())
+    in.commands_in_time = s["delivery"]["commands_in_time_fraction"].get<double>();
   in.failsafes = s["failsafes"].get<int>();
   in.truth_gaps = truth_gaps_;
   in.telemetry_gaps = telemetry_gaps_;

@@ -11,6 +11,7 @@ Verdict JudgeRun(const VerdictInput& in) {
   v.reason = in.reason;
   if (in.code != 0) v.failed_by.push_back("ended");
   std::vector<std::string> why;
+  const bool host_late = !in.lockstep && in.commands_in_time < kLoopKeptTiming;
   auto flight = [&](const char* suffix) {
     if (in.collisions > 0) {
       why.push_back(fmt::format("{} collision(s){}", in.collisions, suffix));
@@ -20,7 +21,7 @@ Verdict JudgeRun(const VerdictInput& in) {
       why.push_back(in.below_d_in + suffix);
       v.failed_by.push_back("below_d_in");
     }
-    if (!in.unstable.empty()) {
+    if (!in.unstable.empty() && !host_late) {
       why.push_back(fmt::format("{} from {:.1f} s{}", in.unstable, in.unstable_t_s, suffix));
       v.failed_by.push_back("unstable");
     }
@@ -58,6 +59,11 @@ Verdict JudgeRun(const VerdictInput& in) {
       v.code = 3;
       v.reason = fmt::format("{}", fmt::join(why, ", "));
     }
+  }
+  if (!in.unstable.empty() && host_late) {
+    v.reason += fmt::format("; {} from {:.1f} s, with only {:.0f} % of the commands in time: the "
+                            "realtime loop did not keep its timing on this host",
+                            in.unstable, in.unstable_t_s, 100.0 * in.commands_in_time);
   }
   if (in.truth_gaps > 0 || in.telemetry_gaps > 0) {
     v.reason += fmt::format("; recording incomplete: {} step(s) without truth, {} row(s) "

@@ -11,6 +11,12 @@
 // after a stall, misses and failsafes follow from the fault: the run is
 // degraded, unless a drone was cut off from the reference or one of the
 // flight's own verdicts (collision, d_in, yaw) holds — then it failed.
+// In realtime, a yaw limit cycle while the loop did not keep its timing
+// (fewer than kLoopKeptTiming of the commands in time for their step) is the
+// host's, not the law's: a busy machine at a high rate factor turns
+// milliseconds of wall-clock lateness into tens of simulated milliseconds of
+// loop delay, past the yaw loop's margin. The reason says so; it fails
+// nothing (as realtime misses fail nothing).
 // A recording with holes says so in the reason, whatever the result.
 
 #include <string>
@@ -34,6 +40,8 @@ struct VerdictInput {
   double unstable_t_s = 0.0;
   bool lockstep = true;
   long misses = 0;
+  /// Realtime: share of the commands that reached the plant in time (1: all).
+  double commands_in_time = 1.0;
   int failsafes = 0;
   // The recording.
   long truth_gaps = 0, telemetry_gaps = 0;
@@ -47,6 +55,10 @@ struct Verdict {
   /// "collision", "below_d_in", "unstable", "missed_commands", "failsafes".
   std::vector<std::string> failed_by;
 };
+
+/// Below this share of commands in time a realtime loop did not keep its
+/// timing (a quiet machine keeps 99.5 % or more at rate 5; a loaded one 95 %).
+inline constexpr double kLoopKeptTiming = 0.9;
 
 Verdict JudgeRun(const VerdictInput& in);
 

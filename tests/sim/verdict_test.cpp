@@ -121,3 +121,30 @@ TEST_CASE("verdict: a recording with holes says so, whatever the result", "[verd
   CHECK(v.reason == "completed; recording incomplete: 3 step(s) without truth, 7 row(s) without telemetry "
                     "(metrics cover what arrived)");
 }
+
+TEST_CASE("verdict: a realtime yaw limit cycle on a late loop is the host's", "[verdict]") {
+  VerdictInput in;
+  in.reason = "completed";
+  in.unstable = "drone 2 yaw loop unstable: a limit cycle at the thrust limit";
+  in.unstable_t_s = 175.0;
+  in.lockstep = false;
+  in.commands_in_time = 0.64;
+  Verdict v = JudgeRun(in);
+  CHECK(v.result == "ok");
+  CHECK(v.failed_by.empty());
+  CHECK_THAT(v.reason, Catch::Contains("with only 64 % of the commands in time"));
+  // The loop kept its timing: the law's, and a failure.
+  in.commands_in_time = 0.97;
+  v = JudgeRun(in);
+  CHECK(v.result == "failed");
+  CHECK(v.failed_by == Tags{"unstable"});
+  // Lockstep has no host timing in the loop: always the law's.
+  in.lockstep = true;
+  in.commands_in_time = 0.5;
+  CHECK(JudgeRun(in).result == "failed");
+  // After a fault, the same: degraded, not failed, when the loop was late.
+  in.lockstep = false;
+  in.degraded = true;
+  in.lost = {1};
+  CHECK(JudgeRun(in).result == "degraded");
+}
