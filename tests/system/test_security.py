@@ -132,7 +132,14 @@ class Secure(ShoalTestCase):
         run = self.out / "plain"
         p = self.start_run(run, "--clock", "realtime", "--rate", "10")
         r = self.rogues({"no credentials": []}, seconds=4, run=p)["no credentials"]
-        self.finish(p)
+        # Its full-surge commands reach drone 3's thrusters: the flight may
+        # show it (a yaw limit cycle, a close pass), which fails the run for
+        # a reason of the flight, never of the machine.
+        out, err = p.communicate(timeout=240)
+        self.assertIn(p.returncode, (0, 3), err)
+        if p.returncode == 3:
+            self.assertLessEqual(set(summary(run)["failed_by"]),
+                                 {"unstable", "below_d_in", "collision"}, summary(run)["reason"])
         self.assertGreater(r["received"]["measurements"], 100)
         self.assertGreater(r["received"]["commands"], 100)
         self.assertEqual(r["received"]["run_control"], 1)
