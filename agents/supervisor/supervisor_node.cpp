@@ -21,10 +21,10 @@ namespace shoal::app {
 namespace {
 
 constexpr dds_attach_t kTruth = 1, kTel = 2, kDroneStatus = 3, kPlantStatus = 4;
-/// How long (wall clock) a step may wait for late samples before it is
-/// written without them. Wall time, not steps: a lockstep run makes thousands
-/// of steps per second, and a sample repaired by a DDS retransmission arrives
-/// tens of milliseconds late.
+/// How long (wall clock) a silent stream is waited for before its steps are
+/// written without it (sim/step_join.hpp). Wall time, not steps: a lockstep
+/// run makes thousands of steps per second, and a sample repaired by a DDS
+/// retransmission arrives tens of milliseconds late.
 constexpr std::int64_t kJoinWaitNs = 2'000'000'000;
 /// After the plant's liveliness is lost, how long (wall clock) the run waits
 /// for it to speak again before it ends: a machine that stalls every process
@@ -92,6 +92,7 @@ SupervisorNode::SupervisorNode(const SupervisorOptions& o)
       tel_cond_(tel_),
       dstatus_cond_(dstatus_),
       pstatus_cond_(pstatus_),
+      join_(scenario_.vehicles.size(), kJoinWaitNs),
       t_arm_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}) {
   created_ns_ = WallNs();
   for (size_t k = 0; k < scenario_.vehicles.size(); ++k) {
@@ -136,10 +137,7 @@ void SupervisorNode::Event(const std::string& what) {
 
 SupervisorNode::StepRecord& SupervisorNode::At(std::uint64_t step) {
   StepRecord& r = pending_[step];
-  if (r.rows.empty()) {
-    r.rows.resize(scenario_.vehicles.size());
-    r.first_seen_ns = WallNs();
-  }
+  if (r.rows.empty()) r.rows.resize(scenario_.vehicles.size());
   return r;
 }
 
@@ -423,6 +421,7 @@ void SupervisorNode::TakeTruth() {
       ++truth_gaps_;
       continue;
     }
+    join_.Truth(g->step, WallNs());
     if (g->step < next_emit_) continue;  // too late, already written
     StepRecord& r = At(g->step);
     r.has_truth = true;
@@ -479,6 +478,7 @@ void SupervisorNode::TakeTelemetry() {
     counts.measurements = std::max(counts.measurements, t->measurements);
     counts.foreign = std::max(counts.foreign, t->foreign_measurements);
     counts.rejected = std::max(counts.rejected, t->rejected_samples);
+    join_.Telemetry(static_cast<std::size_t>(it->second), t->step, WallNs());
     if (t->step < next_emit_) continue;
     StepRecord& r = At(t->step);
     TelemetryRow row;
@@ -562,19 +562,23 @@ void SupervisorNode::Emit(std::uint64_t step, StepRecord& r) {
   metrics_.Add(t, samples_);
 }
 
+bool SupervisorNode::Waiting(std::uint64_t step, const StepRecord& r) const {
+  const std::int64_t now = WallNs();
+  if (!r.has_truth && join_.ExpectTruth(step, now)) return true;
+  for (size_t i = 0; i < r.rows.size(); ++i) {
+    if (r.rows[i]) continue;
+    const int id = scenario_.vehicles[i].id;
+    const bool lost = std::find(lost_.begin(), lost_.end(), id) != lost_.end();
+    if (join_.ExpectRow(i, step, lost, now)) return true;
+  }
+  return false;
+}
+
 void SupervisorNode::Flush(bool all) {
   while (!pending_.empty()) {
     auto it = pending_.begin();
     StepRecord& r = it->second;
-    // A lost drone's telemetry is not waited for.
-    int not_expected = 0;
-    for (int id : lost_) {
-      if (!r.rows[static_cast<size_t>(index_of_.at(id))]) ++not_expected;
-    }
-    const bool complete = r.has_truth && r.n_rows + not_expected == static_cast<int>(r.rows.size());
-    const bool stale = any_truth_ && last_truth_step_ > it->first &&
-                       WallNs() - r.first_seen_ns > kJoinWaitNs;
-    if (!complete && !stale && !all) break;
+    if (!all && Waiting(it->first, r)) break;
     // Steps of which nothing at all arrived (a recorder starved past the
     // readers' history): counted and told, never silently skipped. An
     // attached supervisor starts where the run is.
@@ -756,6 +760,7 @@ int SupervisorNode::Run() {
     Event("start");
   }
   started_ = true;
+  join_.Start(WallNs());
   wall_start_ns_ = WallNs();
   last_truth_wall_ns_ = WallNs();
   std::int64_t last_progress = WallNs();

@@ -16,6 +16,7 @@
 #include "dds/shoal_dds.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/metrics.hpp"
+#include "sim/step_join.hpp"
 #include "sim/telemetry.hpp"
 
 namespace shoal::app {
@@ -60,7 +61,6 @@ class SupervisorNode {
     std::vector<double> tau_applied_z;  // 6-DOF heave force
     std::vector<std::optional<TelemetryRow>> rows;
     int n_rows = 0;
-    std::int64_t first_seen_ns = 0;  // wall clock of its first sample
   };
 
   void Event(const std::string& what);
@@ -84,6 +84,8 @@ class SupervisorNode {
   /// Writes out every complete (or stale) pending step; `all`: every one.
   /// Then tells how far the recording is (ReportRecorded).
   void Flush(bool all);
+  /// Whether a sample of this pending step may still come (StepJoin).
+  bool Waiting(std::uint64_t step, const StepRecord& r) const;
   /// RecorderStatus: every kReportEverySteps recorded steps, or `now`. In
   /// lockstep the plant keeps within half the writers' history of it.
   void ReportRecorded(bool now);
@@ -135,6 +137,7 @@ class SupervisorNode {
   std::int64_t plant_lost_ns_ = 0;  // wall clock its liveliness was lost (0: alive)
   std::string plant_detail_;
   std::map<std::uint64_t, StepRecord> pending_;
+  StepJoin join_;  // when a pending step is written
   std::uint64_t next_emit_ = 0;
   bool any_emitted_ = false;  // a step was written or counted (gaps count from there)
   std::uint64_t reported_steps_ = 0;  // next_emit_ as last told in RecorderStatus

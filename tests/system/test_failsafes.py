@@ -295,9 +295,17 @@ class Failsafes(ShoalTestCase):
               f"{first}")
         self.assertLess(first, s["attached_at_step"] - 400)
         self.assertEqual(max(int(r["step"]) for r in rows[1]), 3999)
-        for r in rows.values():
-            self.assertTrue(all(x["mode"] != "256" for x in r if int(x["step"]) > first + 50),
-                            "telemetry missing after the attach")
+        # A realtime drone that was not scheduled in time skips a step (its
+        # measurement is replaced by the next one) and writes no telemetry
+        # for it: every measurement a drone used is in the recording, and
+        # only those before its first step can be missing.
+        used = {d["id"]: d["measurements"] for d in s["drones"]}
+        for i, r in rows.items():
+            recorded = sum(1 for x in r if x["mode"] != "256")
+            self.assertLessEqual(recorded, used[i], f"drone {i}")
+            self.assertLessEqual(used[i] - recorded, first,
+                                 f"drone {i}: {used[i]} measurements used, {recorded} recorded; "
+                                 + (self.out / "attached" / "events.log").read_text())
         self.assertEqual(self.wait(plant, 30), 0)
         for i, d in drones.items():
             self.assertEqual(self.wait(d, 30), 0, f"drone {i}")
