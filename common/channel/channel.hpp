@@ -1,6 +1,6 @@
 #pragma once
 // Models of the links between the world and a drone's sensors, and between
-// drones (DESIGN.md, "Rates"): what arrives, when, and what never does.
+// drones (docs/architecture.md, "Rates"): what arrives, when, and what never does.
 //
 // A Link takes the samples a sensor produces and decides, for each, whether
 // it is delivered and when: an update rate (samples faster than it are not

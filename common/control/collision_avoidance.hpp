@@ -29,7 +29,7 @@ double RepulsionPotential(double d, double d_in, double d_out, double sigma, int
 /// u_CA = gain · Σ_j phi(d_ij) (p_j − p_i)/d_ij                       (eq. 27)
 /// with p_j − p_i the relative position in i's body frame, so the force is in
 /// the body frame too (N, yaw 0). `scale` shrinks the band (d_in, D_out) with
-/// the formation (DESIGN.md: a 6 m passage spacing is inside D_out = 7 m).
+/// the formation (docs/paper.md, "Readings": a 6 m passage spacing is inside D_out = 7 m).
 template <typename Positions>
 Vector3d CollisionAvoidanceForce(const Positions& p_ij_b, const CollisionAvoidanceParams& p,
                                  double scale) {

@@ -154,7 +154,7 @@ class OnboardController {
   /// observation combined with the own state at the image time. Between
   /// frames it is predicted at constant velocity and the own state stays
   /// fresh, so a slow camera delays only the neighbour's part of e_i — never
-  /// the drone's own heading or velocity (DESIGN.md, "Rates").
+  /// the drone's own heading or velocity (docs/architecture.md, "Rates").
   struct Track {
     int id = 0;
     int member = -1;  // index in cfg_.formation

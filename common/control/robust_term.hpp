@@ -11,7 +11,7 @@ namespace shoal {
 /// u_R = S² BᵀPe / (S ‖BᵀPe‖ + max(e^{−t}, floor))                   (eq. 23)
 /// S_dot = Γ_S ‖eᵀPB‖, S ∈ [0, S_max]                                 (eq. 24)
 ///
-/// Readings (DESIGN.md): the paper's B⁺ is read as Bᵀ, consistent with eq. 24.
+/// Readings (docs/paper.md): the paper's B⁺ is read as Bᵀ, consistent with eq. 24.
 /// Eq. 24 makes S grow without bound and eq. 23 tends to S·sign(BᵀPe) as
 /// e^{−t} → 0, which chatters under sampling. shoal bounds S by S_max (the
 /// scalar projection of eq. 19 reduces to a clamp for a monotone S) and keeps a

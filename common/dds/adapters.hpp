@@ -1,7 +1,7 @@
 #pragma once
 // Conversions between the IDL Measurement (shoal_Measurement, the wire type)
 // and the domain Measurement (shoal::Measurement, common/control), at the
-// edge of a process. Control code never sees the IDL type (STYLE.md rule 2).
+// edge of a process. Control code never sees the IDL type (docs/contributing.md, "Layers").
 //
 // Exactness:
 // - Doubles are copied by assignment: bit-exact, NaN and infinities

@@ -4,7 +4,7 @@
 namespace shoal::dds {
 
 /// Keeps all traffic on the loopback interface with multicast discovery
-/// (PLATFORM.md: multicast="true" keeps multicast working on lo, so there is
+/// (docs/dds-notes.md: multicast="true" keeps multicast working on lo, so there is
 /// no participant-index limit of 9 processes per host). For tests and
 /// single-host runs; keep deploy/cyclonedds-loopback.xml identical to it.
 /// Pass it to Participant(domain_id, kLoopbackConfig) or put it in

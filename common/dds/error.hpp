@@ -5,7 +5,7 @@
 // throw dds::Error: a process that cannot set up its DDS entities cannot run.
 // Calls made inside a control loop (Write, Take, Wait) never throw; they
 // return the Cyclone return code (negative on error) for the caller to count
-// or log at a limited rate (STYLE.md rule 7 and 8).
+// or log at a limited rate (docs/contributing.md, "Errors").
 
 #include <dds/dds.h>
 

@@ -5,7 +5,7 @@
 // DroneStatus) live in the partition "drone/<id>". Partitions are matched at
 // discovery, so a drone's Measurement reader in "drone/2" never receives a
 // sample written in "drone/3" (nothing is even sent to it): a drone never
-// sees another drone's measurement (DESIGN.md). The plant publishes with one
+// sees another drone's measurement (docs/topics.md). The plant publishes with one
 // Publisher per drone partition and reads every drone's commands through one
 // Subscriber in kAllDronesPartition; the supervisor reads telemetry and
 // status the same way. Both check each sample's drone_id against its writer's

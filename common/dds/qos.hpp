@@ -44,7 +44,7 @@
 // - Status: reliable, transient-local, keep-last 1, automatic liveliness with
 //   a lease (default 500 ms, configurable): the supervisor reads the current
 //   state of each process on joining and sees a killed process within about
-//   the lease (PLATFORM.md: 500 ms lease -> detected after about 405 ms;
+//   the lease (docs/dds-notes.md: 500 ms lease -> detected after about 405 ms;
 //   without it, the 10 s participant lease). The reader's lease must be >=
 //   the writer's to match (request-offered); use the same value on both ends.
 // - Recording: reliable, transient-local, keep-last N (default 2048 samples per instance:

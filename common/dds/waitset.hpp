@@ -30,7 +30,7 @@ class GuardCondition : public Entity {
 /// of any view and instance state. Level-triggered: it stays triggered while
 /// such samples are in the reader, so take them (or read them: read samples
 /// are no longer NOT_READ). Never use ANY sample state with read(): the
-/// waitset would spin (PLATFORM.md).
+/// waitset would spin (docs/dds-notes.md).
 inline constexpr std::uint32_t kNotReadMask =
     DDS_NOT_READ_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ANY_INSTANCE_STATE;
 

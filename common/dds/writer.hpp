@@ -49,7 +49,7 @@ class Writer : public Entity {
   /// Set-up helper: polls until at least `count` readers matched or `timeout`
   /// passed. Returns whether they did. A match does not prove that the
   /// reader's side has matched too: handshake before relying on volatile
-  /// samples (PLATFORM.md).
+  /// samples (docs/dds-notes.md).
   bool WaitForReaders(std::int32_t count, std::chrono::nanoseconds timeout) const {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (MatchedReaders() < count) {

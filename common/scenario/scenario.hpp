@@ -1,6 +1,6 @@
 #pragma once
 // A scenario: everything one run needs, loaded from a YAML file
-// (deploy/scenarios/*.yaml) and validated once. See DESIGN.md for the schema.
+// (deploy/scenarios/*.yaml) and validated once. docs/scenarios.md is the reference.
 
 #include <cstdint>
 #include <map>
@@ -112,7 +112,7 @@ struct SensorSpec {
 /// What the links between the world and the drones do (common/channel):
 /// neighbour observations (camera; its update rate is rates.camera_hz), the
 /// drone's own-state sensors (compass, DVL/IMU) — a separate, explicit setting
-/// because the control law tolerates far less delay there (DESIGN.md,
+/// because the control law tolerates far less delay there (docs/architecture.md,
 /// "Rates") — and the acoustic messages between drones. The links are
 /// transparent by default; acoustic messages always take their propagation
 /// time at the speed of sound.

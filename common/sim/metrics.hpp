@@ -1,5 +1,5 @@
 #pragma once
-// Run metrics of summary.json (DESIGN.md), computed step by step from the
+// Run metrics of summary.json (docs/outputs.md), computed step by step from the
 // ground truth and each drone's telemetry. Shared by the in-process harness
 // and `shoal-supervisor`, so both report the same numbers.
 
@@ -76,7 +76,7 @@ class RunMetrics {
   void AddFailsafe(int count = 1) { failsafes_ += count; }
   void SetLatency(double p50_us, double p99_us, double max_us, long samples);
 
-  /// The summary object (DESIGN.md names); wall_time_s is given by the caller.
+  /// The summary object (the names of docs/outputs.md); wall_time_s is given by the caller.
   nlohmann::json Summary(double wall_time_s) const;
 
   double min_pair_distance() const { return min_pair_; }

@@ -1,6 +1,6 @@
 #pragma once
-// telemetry.csv: one row per control step and drone (DESIGN.md, "Outputs of a
-// run"). Numbers are written in the shortest form that reads back to the
+// telemetry.csv: one row per control step and drone (docs/outputs.md,
+// "telemetry.csv"). Numbers are written in the shortest form that reads back to the
 // same double (fmt's default), so a file read back gives the exact doubles
 // and two identical runs give identical files. (17 significant digits say the
 // same, but printing them took a quarter of the supervisor's CPU.)

@@ -1,7 +1,7 @@
 # Built to collide: drones 2 and 3 start in each other's formation slots
 # (slightly staggered along the track) and must cross to reach their own.
 # The paper's 2 m near-collision does not follow from its stated initial
-# states (DESIGN.md); this scenario demonstrates the avoidance term instead.
+# states (docs/paper.md, "Readings"); this scenario demonstrates the avoidance term instead.
 # crossing-no-ca.yaml is the same without the term.
 name: crossing
 seed: 1

@@ -158,7 +158,7 @@ TEST_CASE("obstacle: the detour clears it, the plain path does not", "[harness][
   Record(Load("paper-obstacle"), &with);
   Record(Load("paper-obstacle-no-detour"), &without);
   // Paper (Figure A3): > 2.8 m with the detour; 0.5 m on the plain path. With
-  // the stated geometry the plain path passes about 2 m from it (DESIGN.md).
+  // the stated geometry the plain path passes about 2 m from it (docs/paper.md, "Readings").
   CHECK(with["min_obstacle_distance_m"].get<double>() > 2.8);
   CHECK(without["min_obstacle_distance_m"].get<double>() < 2.5);
 }
@@ -302,7 +302,7 @@ TEST_CASE("collision avoidance on the paper's own initial states", "[harness][pa
   Record(Load("paper-formation"), &without);
   Record(Load("paper-formation-ca"), &with);
   // The paper's 2 m -> 4 m does not follow from its initial states: drones 2
-  // and 3 never come closer than ~5 m even without the term (DESIGN.md).
+  // and 3 never come closer than ~5 m even without the term (docs/paper.md, "Readings").
   CHECK(without["min_pair_distance_m"].get<double>() > 4.0);
   CHECK(with["min_pair_distance_m"].get<double>() >= without["min_pair_distance_m"].get<double>());
 }
