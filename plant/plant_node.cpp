@@ -311,24 +311,26 @@ void PlantNode::TakeInputs(std::uint64_t step) {
         NoteReject(*why, "command", c.drone_id);
         continue;
       }
+      dds::ThrustCommand cmd;
+      dds::FromIdl(c, world_->control_period(), cmd);
       Drone& d = drones_[idx];
       // Back only once it flies: a restarted drone answers with zero-thrust
       // (invalid) commands while it is disarmed, and stays lost until armed.
-      if (d.lost && c.valid) MarkBack(d);  // awaited again from the next step
-      if (clock_ == ClockMode::kRealtime && d.published_wall_ns > 0 && c.step == step) {
+      if (d.lost && cmd.valid) MarkBack(d);  // awaited again from the next step
+      if (clock_ == ClockMode::kRealtime && d.published_wall_ns > 0 && cmd.step == step) {
         latencies_us_.push_back(static_cast<double>(now - d.published_wall_ns) * 1e-3);
       }
-      if (!c.valid) d.ZeroThrust();  // a drone's failsafe: zero thrust at once
-      if (c.step != step) {
-        if (c.step < step) ++late_;
+      if (!cmd.valid) d.ZeroThrust();  // a drone's failsafe: zero thrust at once
+      if (cmd.step != step) {
+        if (cmd.step < step) ++late_;
         continue;
       }
-      if (c.valid) {  // saturated (or allocated) by the world
-        d.tau = Vector3d(c.tau_x, c.tau_y, c.tau_n);
-        d.tau_z = c.tau_z;
+      if (cmd.valid) {  // saturated (or allocated) by the world
+        d.tau = cmd.tau;
+        d.tau_z = cmd.tau_z;
       }
       d.got = true;
-      d.acoustic_sent = c.acoustic_sent;
+      d.acoustic_sent = cmd.acoustic_sent;
       NoteAnswer(d);
     }
   }
@@ -352,37 +354,20 @@ void PlantNode::TakeInputs(std::uint64_t step) {
       NoteReject(*why, "acoustic message", a->drone_id);
       continue;
     }
-    acoustic_inbox_.emplace_back(
-        idx, AcousticMessage{a->drone_id, dds::SecondsFromNs(a->sent_ns), a->formation_scale});
+    AcousticMessage msg;
+    dds::FromIdl(*a, msg);
+    acoustic_inbox_.emplace_back(idx, msg);
   }
 }
 
 void PlantNode::PublishTruth() {
-  shoal_GroundTruth& g = truth_sample_.get();
-  g.run_id = run_id_;
-  g.step = world_->step();
-  g.stamp_ns = std::llround(world_->time() * 1e9);
-  dds::ReserveSequence(g.vehicles, shoal_MAX_VEHICLES);
-  g.vehicles._length = static_cast<std::uint32_t>(world_->size());
+  truth_records_.resize(static_cast<size_t>(world_->size()));
   for (int i = 0; i < world_->size(); ++i) {
     const VehicleTruth& t = world_->truth()[i];
-    shoal_VehicleTruth& v = g.vehicles._buffer[i];
-    v.id = t.id;
-    v.x = t.state.eta[0];
-    v.y = t.state.eta[1];
-    v.psi = t.state.eta[2];
-    v.u = t.state.nu[0];
-    v.v = t.state.nu[1];
-    v.r = t.state.nu[2];
-    v.tau_x = t.tau_applied[0];
-    v.tau_y = t.tau_applied[1];
-    v.tau_n = t.tau_applied[2];
-    v.z = t.state.z;
-    v.phi = t.state.phi;
-    v.theta = t.state.theta;
-    v.w = t.state.w;
-    v.tau_z = t.tau_applied_z;
+    truth_records_[i] = {t.id, t.state, t.tau_applied, t.tau_applied_z};
   }
+  shoal_GroundTruth& g = truth_sample_.get();
+  dds::ToIdl(truth_records_, world_->step(), world_->time(), run_id_, g);
   const dds_return_t rc = truth_.Write(g);
   if (rc < 0) spdlog::warn("GroundTruth write failed: {}", dds::RetcodeText(rc));
 }

@@ -9,6 +9,7 @@
 #include <optional>
 #include <vector>
 
+#include "dds/adapters.hpp"
 #include "dds/recorder_window.hpp"
 #include "dds/rejects.hpp"
 #include "dds/shoal_dds.hpp"
@@ -149,6 +150,7 @@ class PlantNode {
   Measurement m_;
   dds::Sample<shoal_Measurement> wire_;
   dds::Sample<shoal_GroundTruth> truth_sample_;
+  std::vector<dds::TruthRecord> truth_records_;  // reused every step
 };
 
 }  // namespace shoal::app

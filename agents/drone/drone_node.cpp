@@ -18,10 +18,6 @@ constexpr dds_attach_t kMeasToken = 1;
 constexpr dds_attach_t kRunControlToken = 2;
 constexpr dds_attach_t kArmToken = 3;
 
-void Copy3(double dst[3], const Vector3d& v) {
-  for (int k = 0; k < 3; ++k) dst[k] = v[k];
-}
-
 std::int64_t Ns(double seconds) { return std::llround(seconds * 1e9); }
 
 std::uint64_t NewIncarnation() {
@@ -210,14 +206,13 @@ void DroneNode::OnArm(const shoal_ArmCommand& a) {
 }
 
 void DroneNode::CommandZero() {
-  shoal_ThrustCommand c{};
-  c.drone_id = opt_.id;
-  c.run_id = run_id_;
+  dds::ThrustCommand c;
   c.step = last_step_;
-  c.stamp_ns = Ns(static_cast<double>(last_step_) * control_period_s_);
+  c.t_s = static_cast<double>(last_step_) * control_period_s_;
   c.valid = false;
   c.acoustic_sent = acoustic_sent_;
-  const dds_return_t rc = cmd_.Write(c);
+  dds::ToIdl(c, opt_.id, run_id_, cmd_sample_);
+  const dds_return_t rc = cmd_.Write(cmd_sample_);
   if (rc < 0) spdlog::warn("zero-thrust command write failed: {}", dds::RetcodeText(rc));
 }
 
@@ -296,61 +291,36 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
 
   const bool thrust = armed_ && fresh && state_ == shoal_DRONE_RUNNING;
   if (out_.send_acoustic && thrust) {
-    shoal_AcousticOut a{};
-    a.drone_id = opt_.id;
-    a.run_id = run_id_;
-    a.step = wire.step;
-    a.stamp_ns = Ns(m_.t_s);
-    a.formation_scale = out_.acoustic.formation_scale;
-    a.sent_ns = Ns(m_.t_s);
-    if (acoustic_.Write(a) >= 0) ++acoustic_sent_;
+    const AcousticMessage a{opt_.id, m_.t_s, out_.acoustic.formation_scale};
+    dds::ToIdl(a, wire.step, opt_.id, run_id_, acoustic_sample_);
+    if (acoustic_.Write(acoustic_sample_) >= 0) ++acoustic_sent_;
   }
+  if (!thrust) ctrl_->WithholdLastCommand();  // zero thrust goes out, not the law's command
 
-  shoal_ThrustCommand c{};
-  c.drone_id = opt_.id;
-  c.run_id = run_id_;
+  dds::ThrustCommand c;
   c.step = wire.step;
-  c.stamp_ns = Ns(m_.t_s);
-  if (thrust) {
-    c.tau_x = out_.tau[0];
-    c.tau_y = out_.tau[1];
-    c.tau_n = out_.tau[2];
-    c.tau_z = out_.tau_z;
-  } else {
-    ctrl_->WithholdLastCommand();  // zero thrust went out, not the law's command
-  }
+  c.t_s = m_.t_s;
+  c.tau = thrust ? out_.tau : Vector3d::Zero();
+  c.tau_z = thrust ? out_.tau_z : 0.0;
   // Not valid: zero thrust at once (stale, rejected, disarmed).
   c.valid = thrust && (out_.mode & kModeInvalidInput) == 0;
   c.measurement_stamp_ns = wire.stamp_ns;
   c.acoustic_sent = acoustic_sent_;
-  const dds_return_t rc = cmd_.Write(c);
+  dds::ToIdl(c, opt_.id, run_id_, cmd_sample_);
+  const dds_return_t rc = cmd_.Write(cmd_sample_);
   if (rc < 0) spdlog::warn("step {}: command write failed: {}", wire.step, dds::RetcodeText(rc));
 
-  shoal_DroneTelemetry t{};
-  t.drone_id = opt_.id;
-  t.run_id = run_id_;
-  t.step = wire.step;
-  t.stamp_ns = Ns(m_.t_s);
-  Copy3(t.tau, thrust ? out_.tau : Vector3d::Zero());
-  Copy3(t.u_c, out_.terms.u_c);
-  Copy3(t.u_nn, out_.terms.u_nn);
-  Copy3(t.u_r, out_.terms.u_r);
-  Copy3(t.u_ca, out_.terms.u_ca);
-  for (int k = 0; k < 6; ++k) t.e[k] = out_.terms.e[k];
-  t.c = out_.terms.c;
-  t.w_norm = out_.terms.w_norm;
-  t.s_robust = out_.terms.s;
-  t.formation_scale = out_.formation_scale;
-  t.tau_z = thrust ? out_.tau_z : 0.0;
-  t.e_z = out_.e_z;
-  t.detour_active = out_.detour_active;
-  t.mode = out_.mode | (armed_ ? 0 : kModeDisarmed);
-  t.oldest_observation_age_s = out_.oldest_observation_age_s;
-  t.measurements = measurements_;
-  t.foreign_measurements = foreign_measurements_;
-  t.rejected_samples = rejects_.total();
-  t.neighbours_used = out_.neighbours_used;
-  tel_.Write(t);
+  report_.step = wire.step;
+  report_.t_s = m_.t_s;
+  report_.out = out_;
+  report_.out.tau = c.tau;
+  report_.out.tau_z = c.tau_z;
+  report_.out.mode = out_.mode | (armed_ ? 0 : kModeDisarmed);
+  report_.measurements = measurements_;
+  report_.foreign_measurements = foreign_measurements_;
+  report_.rejected_samples = rejects_.total();
+  dds::ToIdl(report_, opt_.id, run_id_, tel_sample_);
+  tel_.Write(tel_sample_);
   return true;
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "control/onboard_controller.hpp"
+#include "dds/adapters.hpp"
 #include "dds/rejects.hpp"
 #include "dds/shoal_dds.hpp"
 #include "scenario/scenario.hpp"
@@ -117,6 +118,11 @@ class DroneNode {
   shoal_DroneState state_ = shoal_DRONE_STARTING;
   std::uint64_t last_step_ = 0;
   std::uint32_t acoustic_sent_ = 0;
+  // The outgoing samples, reused every step (no allocation in the loop).
+  shoal_ThrustCommand cmd_sample_{};
+  shoal_AcousticOut acoustic_sample_{};
+  shoal_DroneTelemetry tel_sample_{};
+  dds::TelemetryReport report_;
   std::uint64_t measurements_ = 0;          // used in this run
   std::uint64_t ignored_run_id_ = 0;        // last CONFIGURE ignored while running
   std::int64_t last_measurement_ns_ = 0;    // wall clock of the last measurement

@@ -55,7 +55,6 @@ const char* StateName(shoal_DroneState s) {
   return "?";
 }
 
-Vector3d V3(const double a[3]) { return {a[0], a[1], a[2]}; }
 
 /// The scenario with the command line's overrides applied (before anything,
 /// the metrics included, reads it).
@@ -425,20 +424,7 @@ void SupervisorNode::TakeTruth() {
     if (g->step < next_emit_) continue;  // too late, already written
     StepRecord& r = At(g->step);
     r.has_truth = true;
-    r.truth.resize(n);
-    r.tau_applied.resize(n);
-    r.tau_applied_z.resize(n);
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const shoal_VehicleTruth& v = g->vehicles._buffer[i];
-      r.truth[i].eta = Vector3d(v.x, v.y, v.psi);
-      r.truth[i].nu = Vector3d(v.u, v.v, v.r);
-      r.tau_applied[i] = Vector3d(v.tau_x, v.tau_y, v.tau_n);
-      r.truth[i].z = v.z;
-      r.truth[i].phi = v.phi;
-      r.truth[i].theta = v.theta;
-      r.truth[i].w = v.w;
-      r.tau_applied_z[i] = v.tau_z;
-    }
+    dds::FromIdl(*g, r.truth);
     any_truth_ = true;
     last_truth_step_ = std::max(last_truth_step_, static_cast<std::uint64_t>(g->step));
     last_truth_wall_ns_ = WallNs();
@@ -474,33 +460,19 @@ void SupervisorNode::TakeTelemetry() {
       if (rejects_.Note(dds::Reject::kUnknownId)) Event(fmt::format("telemetry from unknown drone id {} ignored", t->drone_id));
       continue;
     }
+    dds::FromIdl(*t, scenario_.ControlPeriod(), report_);
     InputCounts& counts = inputs_[static_cast<size_t>(it->second)];
-    counts.measurements = std::max(counts.measurements, t->measurements);
-    counts.foreign = std::max(counts.foreign, t->foreign_measurements);
-    counts.rejected = std::max(counts.rejected, t->rejected_samples);
+    counts.measurements = std::max(counts.measurements, report_.measurements);
+    counts.foreign = std::max(counts.foreign, report_.foreign_measurements);
+    counts.rejected = std::max(counts.rejected, report_.rejected_samples);
     join_.Telemetry(static_cast<std::size_t>(it->second), t->step, WallNs());
     if (t->step < next_emit_) continue;
     StepRecord& r = At(t->step);
     TelemetryRow row;
-    row.step = t->step;
-    row.t_s = static_cast<double>(t->step) * scenario_.ControlPeriod();
+    row.step = report_.step;
+    row.t_s = report_.t_s;
     row.id = t->drone_id;
-    row.out.tau = V3(t->tau);
-    row.out.terms.tau = row.out.tau;
-    row.out.terms.u_c = V3(t->u_c);
-    row.out.terms.u_nn = V3(t->u_nn);
-    row.out.terms.u_r = V3(t->u_r);
-    row.out.terms.u_ca = V3(t->u_ca);
-    for (int k = 0; k < 6; ++k) row.out.terms.e[k] = t->e[k];
-    row.out.terms.c = t->c;
-    row.out.terms.w_norm = t->w_norm;
-    row.out.terms.s = t->s_robust;
-    row.out.formation_scale = t->formation_scale;
-    row.out.detour_active = t->detour_active;
-    row.out.mode = t->mode;
-    row.out.oldest_observation_age_s = t->oldest_observation_age_s;
-    row.out.tau_z = t->tau_z;
-    row.out.e_z = t->e_z;
+    row.out = report_.out;
     if (!r.rows[it->second]) ++r.n_rows;
     r.rows[it->second] = row;
   }
@@ -511,19 +483,20 @@ void SupervisorNode::Emit(std::uint64_t step, StepRecord& r) {
   for (size_t i = 0; i < r.rows.size(); ++i) {
     DroneSample& d = samples_[i];
     d.id = scenario_.vehicles[i].id;
-    d.eta = r.truth[i].eta;
-    d.nu = r.truth[i].nu;
-    d.z = r.truth[i].z;
+    const dds::TruthRecord& truth = r.truth[i];
+    d.eta = truth.state.eta;
+    d.nu = truth.state.nu;
+    d.z = truth.state.z;
     d.valid = r.rows[i].has_value();
     if (!d.valid) {
       ++telemetry_gaps_;
-      csv_->Write(TruthOnlyRow(step, t, d.id, r.truth[i], r.tau_applied[i], r.tau_applied_z[i]));
+      csv_->Write(TruthOnlyRow(step, t, d.id, truth.state, truth.tau_applied, truth.tau_applied_z));
       continue;
     }
     TelemetryRow& row = *r.rows[i];
-    row.truth = r.truth[i];
-    row.tau_applied = r.tau_applied[i];
-    row.tau_applied_z = r.tau_applied_z[i];
+    row.truth = truth.state;
+    row.tau_applied = truth.tau_applied;
+    row.tau_applied_z = truth.tau_applied_z;
     csv_->Write(row);
     d.tau_cmd = row.out.tau;
     d.tau_applied = row.tau_applied;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "dds/adapters.hpp"
 #include "dds/rejects.hpp"
 #include "dds/shoal_dds.hpp"
 #include "scenario/scenario.hpp"
@@ -56,9 +57,7 @@ class SupervisorNode {
  private:
   struct StepRecord {
     bool has_truth = false;
-    std::vector<VehicleState> truth;
-    std::vector<Vector3d> tau_applied;
-    std::vector<double> tau_applied_z;  // 6-DOF heave force
+    std::vector<dds::TruthRecord> truth;  // by scenario index
     std::vector<std::optional<TelemetryRow>> rows;
     int n_rows = 0;
   };
@@ -138,6 +137,7 @@ class SupervisorNode {
   std::string plant_detail_;
   std::map<std::uint64_t, StepRecord> pending_;
   StepJoin join_;  // when a pending step is written
+  dds::TelemetryReport report_;  // the telemetry sample being taken
   std::uint64_t next_emit_ = 0;
   bool any_emitted_ = false;  // a step was written or counted (gaps count from there)
   std::uint64_t reported_steps_ = 0;  // next_emit_ as last told in RecorderStatus

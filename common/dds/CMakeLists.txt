@@ -10,6 +10,7 @@ find_library(SHOAL_DDS_SECURITY_AUTH dds_security_auth
 
 add_library(shoal_dds STATIC
   adapters.cpp
+  record_adapters.cpp
   error.cpp
   participant.cpp
   qos.cpp

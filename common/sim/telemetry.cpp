@@ -14,7 +14,7 @@ const char* TelemetryWriter::Header() {
   return "t_s,step,id,x,y,psi,u,v,r,tau_x,tau_y,tau_n,tau_applied_x,tau_applied_y,"
          "tau_applied_n,u_c_x,u_c_y,u_c_n,u_nn_x,u_nn_y,u_nn_n,u_r_x,u_r_y,u_r_n,u_ca_x,u_ca_y,"
          "u_ca_n,e_x,e_y,e_psi,e_u,e_v,e_r,c,w_norm,s,formation_scale,detour,mode,"
-         "observation_age_s,z,phi,theta,w,tau_z,tau_applied_z,e_z\n";
+         "observation_age_s,z,phi,theta,w,tau_z,tau_applied_z,e_z,u_oa_x,u_oa_y,u_oa_n\n";
 }
 
 TelemetryWriter::TelemetryWriter(const std::string& path) : path_(path) {
@@ -45,7 +45,7 @@ TelemetryRow TruthOnlyRow(std::uint64_t step, double t_s, int id, const VehicleS
   r.tau_applied_z = tau_applied_z;
   r.out.tau_z = r.out.e_z = nan;
   ControlTerms& t = r.out.terms;
-  r.out.tau = t.tau = t.u_c = t.u_nn = t.u_r = t.u_ca = Vector3d::Constant(nan);
+  r.out.tau = t.tau = t.u_c = t.u_nn = t.u_r = t.u_ca = t.u_oa = Vector3d::Constant(nan);
   t.e = Vector6d::Constant(nan);
   t.c = t.w_norm = t.s = nan;
   r.out.formation_scale = nan;
@@ -71,8 +71,10 @@ void TelemetryWriter::Write(const TelemetryRow& r) {
   fmt::format_to(it, ",{},{},{},{},{},{},{}", r.out.terms.c,
                  r.out.terms.w_norm, r.out.terms.s, r.out.formation_scale,
                  r.out.detour_active ? 1 : 0, r.out.mode, r.out.oldest_observation_age_s);
-  fmt::format_to(it, ",{},{},{},{},{},{},{}\n", r.truth.z, r.truth.phi, r.truth.theta, r.truth.w,
+  fmt::format_to(it, ",{},{},{},{},{},{},{}", r.truth.z, r.truth.phi, r.truth.theta, r.truth.w,
                  r.out.tau_z, r.tau_applied_z, r.out.e_z);
+  v3(r.out.terms.u_oa);
+  fmt::format_to(it, "\n");
   std::fwrite(b.data(), 1, b.size(), f_);
 }
 

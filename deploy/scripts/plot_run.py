@@ -103,6 +103,9 @@ COLUMNS = (
 # Written by newer runs after the columns above (the 6-DOF state and heave
 # command; zeros for the 3-DOF model). All of them or none.
 DEPTH_COLUMNS = ("z", "phi", "theta", "w", "tau_z", "tau_applied_z", "e_z")
+# Written by newer runs after those: the obstacle-repulsion term (zero when
+# off). All three or none.
+OA_COLUMNS = ("u_oa_x", "u_oa_y", "u_oa_n")
 SIX_DOF_TAG = "6dof"  # a scene "model" containing this is a 6-DOF vehicle
 
 DPI = 120
@@ -152,12 +155,13 @@ def read_telemetry(path, warn):
     header = [h.strip() for h in raw[:newline].decode("utf-8", "replace").split(",")]
     body = raw[newline + 1:]
 
-    unknown = [h for h in header if h not in COLUMNS + DEPTH_COLUMNS]
+    unknown = [h for h in header if h not in COLUMNS + DEPTH_COLUMNS + OA_COLUMNS]
     if unknown:
         raise RunDataError(f"{path}: unknown column(s) in the header: {', '.join(unknown)}")
     missing = [c for c in COLUMNS if c not in header]
-    if any(c in header for c in DEPTH_COLUMNS):
-        missing += [c for c in DEPTH_COLUMNS if c not in header]
+    for group in (DEPTH_COLUMNS, OA_COLUMNS):
+        if any(c in header for c in group):
+            missing += [c for c in group if c not in header]
     if missing:
         raise RunDataError(f"{path}: header lacks column(s): {', '.join(missing)}")
     if len(set(header)) != len(header):
@@ -994,11 +998,14 @@ def plot_control_terms(drones, title, max_points):
              ("u_c", r"$\|u_c\|$", "tab:blue", 1.0),
              ("u_nn", r"$\|u_{nn}\|$", "tab:green", 1.0),
              ("u_r", r"$\|u_r\|$", "tab:purple", 1.0),
-             ("u_ca", r"$\|u_{ca}\|$", "tab:red", 1.0))
+             ("u_ca", r"$\|u_{ca}\|$", "tab:red", 1.0),
+             ("u_oa", r"$\|u_{oa}\|$", "tab:brown", 1.0))
     for row, (vid, d) in enumerate(sorted(drones.items())):
         t = d["t_s"]
         left, right = axes[row]
         for key, label, color, lw in terms:
+            if f"{key}_x" not in d:  # u_oa: runs before it was recorded
+                continue
             left.plot(*decimate(t, norm3(d, key), max_points), color=color, lw=lw,
                       label=label)
         left.set_ylabel(f"drone {vid}\nnorm of (X, Y, N)\n(N, N\u00b7m)")
@@ -1016,7 +1023,7 @@ def plot_control_terms(drones, title, max_points):
         twin.set_ylabel(r"$\|\hat W_i\|$", color="tab:red")
         twin.tick_params(axis="y", colors="tab:red")
         if row == 0:  # legends above the first row, clear of the curves
-            left.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), fontsize=9, ncol=6,
+            left.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), fontsize=9, ncol=7,
                         frameon=False, columnspacing=1.2, handlelength=1.6)
             right.legend(handles=[h_c, h_s, h_w], loc="lower center",
                          bbox_to_anchor=(0.5, 1.0), fontsize=9, ncol=3, frameon=False)

@@ -450,7 +450,7 @@ TEST_CASE("DroneTelemetry round trip preserves every field", "[roundtrip]") {
   in.run_id = g.U();
   in.step = g.U();
   in.stamp_ns = g.L();
-  for (auto* arr : {in.tau, in.u_c, in.u_nn, in.u_r, in.u_ca}) {
+  for (auto* arr : {in.tau, in.u_c, in.u_nn, in.u_r, in.u_ca, in.u_oa}) {
     for (int i = 0; i < 3; ++i) arr[i] = g.D();
   }
   for (double& e : in.e) e = g.D();
@@ -475,6 +475,7 @@ TEST_CASE("DroneTelemetry round trip preserves every field", "[roundtrip]") {
     CHECK_SAME(out->u_nn[i], in.u_nn[i]);
     CHECK_SAME(out->u_r[i], in.u_r[i]);
     CHECK_SAME(out->u_ca[i], in.u_ca[i]);
+    CHECK_SAME(out->u_oa[i], in.u_oa[i]);
   }
   for (int i = 0; i < 6; ++i) CHECK_SAME(out->e[i], in.e[i]);
   CHECK_SAME(out->c, in.c);
@@ -1138,6 +1139,173 @@ TEST_CASE("Measurement adapters: domain -> IDL -> domain is exact", "[adapters]"
   idl->acoustic._buffer = dds::ReserveSequence(idl->acoustic, 9);
   CHECK(dds::FromIdl(*idl, kPeriod, back) == dds::ConvertStatus::kTooManyElements);
   CHECK(back.n_acoustic == shoal::kMaxAcoustic);
+}
+
+using shoal::AcousticMessage;
+using shoal::kModeDisarmed;
+using shoal::kModeShrunk;
+using shoal::OnboardOutput;
+using shoal::Vector3d;
+
+TEST_CASE("GroundTruth adapters: domain -> IDL -> domain is exact, 64 vehicles at most",
+          "[adapters]") {
+  Gen g;
+  std::vector<dds::TruthRecord> vehicles(3);
+  for (dds::TruthRecord& v : vehicles) {
+    v.id = g.I();
+    v.state.eta = Vector3d(g.D(), g.D(), g.D());
+    v.state.nu = Vector3d(g.D(), g.D(), g.D());
+    v.state.z = g.D();
+    v.state.phi = g.D();
+    v.state.theta = g.D();
+    v.state.w = g.D();
+    v.tau_applied = Vector3d(g.D(), g.D(), g.D());
+    v.tau_applied_z = g.D();
+  }
+  vehicles[1].state.eta[2] = std::numeric_limits<double>::quiet_NaN();  // passes bit-exact
+  dds::Sample<shoal_GroundTruth> idl;
+  REQUIRE(dds::ToIdl(vehicles, 4321, 43.21, 9, *idl) == dds::ConvertStatus::kOk);
+  CHECK(idl->run_id == 9);
+  CHECK(idl->step == 4321);
+  CHECK(idl->stamp_ns == 43210000000LL);
+  REQUIRE(idl->vehicles._length == 3);
+  std::vector<dds::TruthRecord> back;
+  dds::FromIdl(*idl, back);
+  REQUIRE(back.size() == 3);
+  for (size_t i = 0; i < 3; ++i) {
+    CHECK(back[i].id == vehicles[i].id);
+    for (int k = 0; k < 3; ++k) {
+      CHECK_SAME(back[i].state.eta[k], vehicles[i].state.eta[k]);
+      CHECK_SAME(back[i].state.nu[k], vehicles[i].state.nu[k]);
+      CHECK_SAME(back[i].tau_applied[k], vehicles[i].tau_applied[k]);
+    }
+    CHECK_SAME(back[i].state.z, vehicles[i].state.z);
+    CHECK_SAME(back[i].state.phi, vehicles[i].state.phi);
+    CHECK_SAME(back[i].state.theta, vehicles[i].state.theta);
+    CHECK_SAME(back[i].state.w, vehicles[i].state.w);
+    CHECK_SAME(back[i].tau_applied_z, vehicles[i].tau_applied_z);
+  }
+  // More vehicles than the IDL holds: truncated and said; a bad time said.
+  std::vector<dds::TruthRecord> many(shoal_MAX_VEHICLES + 1);
+  CHECK(dds::ToIdl(many, 1, 0.01, 9, *idl) == dds::ConvertStatus::kTooManyElements);
+  CHECK(idl->vehicles._length == shoal_MAX_VEHICLES);
+  CHECK(dds::ToIdl(vehicles, 1, std::numeric_limits<double>::infinity(), 9, *idl) ==
+        dds::ConvertStatus::kBadTime);
+  CHECK(idl->stamp_ns == 0);
+  dds::FromIdl(*idl, back);  // shrinks back to the sample
+  CHECK(back.size() == 3);
+}
+
+TEST_CASE("ThrustCommand adapters: domain -> IDL -> domain is exact", "[adapters]") {
+  constexpr double kPeriod = 0.01;
+  dds::ThrustCommand c;
+  c.step = 777;
+  c.t_s = 777 * kPeriod;
+  c.tau = Vector3d(12.5, -3.25, std::numeric_limits<double>::infinity());
+  c.tau_z = -4.0;
+  c.valid = true;
+  c.measurement_stamp_ns = 7770000123;
+  c.acoustic_sent = 41;
+  shoal_ThrustCommand idl{};
+  REQUIRE(dds::ToIdl(c, 5, 99, idl) == dds::ConvertStatus::kOk);
+  CHECK(idl.drone_id == 5);
+  CHECK(idl.run_id == 99);
+  CHECK(idl.stamp_ns == 7770000000LL);
+  dds::ThrustCommand back;
+  dds::FromIdl(idl, kPeriod, back);
+  CHECK(back.step == c.step);
+  CHECK_SAME(back.t_s, c.t_s);
+  for (int k = 0; k < 3; ++k) CHECK_SAME(back.tau[k], c.tau[k]);
+  CHECK_SAME(back.tau_z, c.tau_z);
+  CHECK(back.valid);
+  CHECK(back.measurement_stamp_ns == c.measurement_stamp_ns);
+  CHECK(back.acoustic_sent == 41);
+  dds::FromIdl(idl, 0.0, back);  // no period: the stamp's time
+  CHECK(back.t_s == 7.77);
+  c.t_s = std::numeric_limits<double>::quiet_NaN();
+  CHECK(dds::ToIdl(c, 5, 99, idl) == dds::ConvertStatus::kBadTime);
+}
+
+TEST_CASE("AcousticOut adapters: the sender, send time and scale come through", "[adapters]") {
+  const AcousticMessage m{3, 12.345678901, 0.625};
+  shoal_AcousticOut idl{};
+  REQUIRE(dds::ToIdl(m, 1234, 3, 8, idl) == dds::ConvertStatus::kOk);
+  CHECK(idl.drone_id == 3);
+  CHECK(idl.run_id == 8);
+  CHECK(idl.step == 1234);
+  CHECK(idl.sent_ns == 12345678901LL);
+  AcousticMessage back;
+  dds::FromIdl(idl, back);
+  CHECK(back.from == 3);
+  CHECK(back.sent_s == 12.345678901);
+  CHECK_SAME(back.formation_scale, 0.625);
+  const AcousticMessage bad{3, -std::numeric_limits<double>::infinity(), 0.5};
+  CHECK(dds::ToIdl(bad, 1, 3, 8, idl) == dds::ConvertStatus::kBadTime);
+}
+
+TEST_CASE("DroneTelemetry adapters: every term, u_oa included, and the counters come through",
+          "[adapters]") {
+  constexpr double kPeriod = 0.01;
+  Gen g;
+  dds::TelemetryReport r;
+  r.step = 2500;
+  r.t_s = 2500 * kPeriod;
+  OnboardOutput& o = r.out;
+  o.tau = Vector3d(g.D(), g.D(), g.D());
+  o.terms.u_c = Vector3d(g.D(), g.D(), g.D());
+  o.terms.u_nn = Vector3d(g.D(), g.D(), g.D());
+  o.terms.u_r = Vector3d(g.D(), g.D(), g.D());
+  o.terms.u_ca = Vector3d(g.D(), g.D(), g.D());
+  o.terms.u_oa = Vector3d(g.D(), g.D(), g.D());
+  for (int k = 0; k < 6; ++k) o.terms.e[k] = g.D();
+  o.terms.c = g.D();
+  o.terms.w_norm = g.D();
+  o.terms.s = g.D();
+  o.formation_scale = 0.5;
+  o.detour_active = true;
+  o.mode = kModeShrunk | kModeDisarmed;
+  o.oldest_observation_age_s = g.D();
+  o.neighbours_used = 7;
+  o.tau_z = g.D();
+  o.e_z = g.D();
+  r.measurements = 2501;
+  r.foreign_measurements = 2;
+  r.rejected_samples = 3;
+  shoal_DroneTelemetry idl{};
+  REQUIRE(dds::ToIdl(r, 4, 55, idl) == dds::ConvertStatus::kOk);
+  CHECK(idl.drone_id == 4);
+  CHECK(idl.run_id == 55);
+  CHECK(idl.stamp_ns == 25000000000LL);
+  dds::TelemetryReport back;
+  dds::FromIdl(idl, kPeriod, back);
+  CHECK(back.step == 2500);
+  CHECK_SAME(back.t_s, r.t_s);
+  const OnboardOutput& b = back.out;
+  for (int k = 0; k < 3; ++k) {
+    CHECK_SAME(b.tau[k], o.tau[k]);
+    CHECK_SAME(b.terms.tau[k], o.tau[k]);  // the command as sent
+    CHECK_SAME(b.terms.u_c[k], o.terms.u_c[k]);
+    CHECK_SAME(b.terms.u_nn[k], o.terms.u_nn[k]);
+    CHECK_SAME(b.terms.u_r[k], o.terms.u_r[k]);
+    CHECK_SAME(b.terms.u_ca[k], o.terms.u_ca[k]);
+    CHECK_SAME(b.terms.u_oa[k], o.terms.u_oa[k]);
+  }
+  for (int k = 0; k < 6; ++k) CHECK_SAME(b.terms.e[k], o.terms.e[k]);
+  CHECK_SAME(b.terms.c, o.terms.c);
+  CHECK_SAME(b.terms.w_norm, o.terms.w_norm);
+  CHECK_SAME(b.terms.s, o.terms.s);
+  CHECK(b.formation_scale == 0.5);
+  CHECK(b.detour_active);
+  CHECK(b.mode == (kModeShrunk | kModeDisarmed));
+  CHECK_SAME(b.oldest_observation_age_s, o.oldest_observation_age_s);
+  CHECK(b.neighbours_used == 7);
+  CHECK_SAME(b.tau_z, o.tau_z);
+  CHECK_SAME(b.e_z, o.e_z);
+  CHECK(back.measurements == 2501);
+  CHECK(back.foreign_measurements == 2);
+  CHECK(back.rejected_samples == 3);
+  r.t_s = std::numeric_limits<double>::infinity();
+  CHECK(dds::ToIdl(r, 4, 55, idl) == dds::ConvertStatus::kBadTime);
 }
 
 TEST_CASE("ns <-> s conversion: nanosecond exact on the step grid", "[adapters]") {

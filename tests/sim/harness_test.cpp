@@ -377,10 +377,10 @@ std::filesystem::path TempDir(const std::string& tag) {
 
 }  // namespace
 
-TEST_CASE("telemetry.csv: the header ends with the 6-DOF columns, a row carries them",
+TEST_CASE("telemetry.csv: the header ends with the 6-DOF columns and u_oa, a row carries them",
           "[telemetry][6dof]") {
   const std::string header = TelemetryWriter::Header();
-  const std::string tail = ",z,phi,theta,w,tau_z,tau_applied_z,e_z\n";
+  const std::string tail = ",z,phi,theta,w,tau_z,tau_applied_z,e_z,u_oa_x,u_oa_y,u_oa_n\n";
   REQUIRE(header.size() > tail.size());
   CHECK(header.substr(header.size() - tail.size()) == tail);
 
@@ -401,6 +401,7 @@ TEST_CASE("telemetry.csv: the header ends with the 6-DOF columns, a row carries 
   r.out.tau = Vector3d(11, -3, 0.5);
   r.out.tau_z = -8.0;
   r.out.e_z = 0.6;
+  r.out.terms.u_oa = Vector3d(-2.5, 1.25, 0.0);
   const TelemetryRow truth_only =
       TruthOnlyRow(1235, 12.35, 3, r.truth, Vector3d(1, 2, 3), 6.25);
   {
@@ -426,6 +427,9 @@ TEST_CASE("telemetry.csv: the header ends with the 6-DOF columns, a row carries 
   CHECK(column(row, "tau_z") == -8.0);
   CHECK(column(row, "tau_applied_z") == -7.5);
   CHECK(column(row, "e_z") == 0.6);
+  CHECK(column(row, "u_oa_x") == -2.5);
+  CHECK(column(row, "u_oa_y") == 1.25);
+  CHECK(column(row, "u_oa_n") == 0.0);
   // The columns before them are where they were.
   CHECK(column(row, "step") == 1234.0);
   CHECK(column(row, "x") == 1.5);
@@ -440,6 +444,7 @@ TEST_CASE("telemetry.csv: the header ends with the 6-DOF columns, a row carries 
   CHECK(column(t, "tau_applied_z") == 6.25);
   CHECK(std::isnan(column(t, "tau_z")));
   CHECK(std::isnan(column(t, "e_z")));
+  CHECK(std::isnan(column(t, "u_oa_x")));
   std::filesystem::remove_all(dir);
 }
 
@@ -456,12 +461,12 @@ TEST_CASE("telemetry.csv of a 6-DOF run: z and the heave columns are the loop's"
   REQUIRE(rows.size() == 150);  // 50 steps × 3 drones
   REQUIRE(lines.size() == rows.size() + 1);
   const std::vector<std::string> names = SplitCsv(lines[0]);
-  const size_t n = names.size();
+  const size_t n = names.size() - 3;  // the 6-DOF columns end before u_oa
   REQUIRE(names[n - 7] == "z");
   bool heave_commanded = false;
   for (size_t k = 0; k < rows.size(); ++k) {
     const std::vector<std::string> f = SplitCsv(lines[k + 1]);
-    REQUIRE(f.size() == n);
+    REQUIRE(f.size() == names.size());
     INFO("row " << k);
     CHECK(std::stod(f[n - 7]) == rows[k].truth.z);
     CHECK(std::stod(f[n - 6]) == rows[k].truth.phi);
@@ -479,4 +484,33 @@ TEST_CASE("telemetry.csv of a 6-DOF run: z and the heave columns are the loop's"
   CHECK(rows[2].truth.z == Approx(1.5).margin(0.01));
   CHECK(heave_commanded);
   std::filesystem::remove_all(dir);
+}
+
+// ---- the recorded terms add up to the command ----
+
+TEST_CASE("telemetry: the recorded terms add up to the command, obstacle repulsion included",
+          "[telemetry]") {
+  // The obstacle mission without its detour, with the drones' own repulsion
+  // on: they pass close to the obstacle, so u_oa is at work.
+  Scenario s = Load("paper-obstacle-no-detour");
+  s.duration_s = 120.0;
+  s.obstacle_repulsion.enabled = true;
+  s.obstacle_repulsion.clearance = 1.0;
+  s.obstacle_repulsion.band = 3.0;
+  s.obstacle_repulsion.gain = 20.0;
+  s.obstacle_repulsion.damping = 40.0;
+  HarnessOptions opt;
+  double max_oa = 0.0, max_err = 0.0;
+  long checked = 0;
+  opt.on_row = [&](const TelemetryRow& r) {
+    const ControlTerms& t = r.out.terms;
+    const Vector3d sum = t.u_c - t.u_nn - t.u_r + t.u_ca + t.u_oa;  // eq. 28 + u_oa
+    max_oa = std::max(max_oa, t.u_oa.norm());
+    max_err = std::max(max_err, (sum - r.out.tau).norm() / (1.0 + r.out.tau.norm()));
+    ++checked;
+  };
+  RunHarness(s, opt);
+  CHECK(checked == 12000 * 3);
+  CHECK(max_oa > 1.0);  // the term was at work
+  CHECK(max_err < 1e-12);
 }
