@@ -41,7 +41,7 @@ class DroneNode {
   /// or started late) makes it join that run in progress, disarmed: zero
   /// thrust until it has fresh data and the supervisor arms it.
   ///
-  /// Failsafes (README, "Faults and failsafes"): own-state data older than
+  /// Failsafes (docs/faults.md): own-state data older than
   /// faults.stale_after_periods -> STALE, zero thrust, until fresh data; the
   /// plant's writer losing liveliness -> FAILSAFE, zero thrust, until it is
   /// back or the run stops; the supervisor's -> the leader holds the

@@ -75,7 +75,7 @@ struct CollisionAvoidanceParams {
   double sigma = 3.0;   ///< σ_ij, m²
   /// Gain on eq. 27 (N per unit of phi). Eq. 27 as printed yields at most
   /// 1/(2√σ) ≈ 0.29 N, negligible beside the formation force; the gain makes it
-  /// effective (DESIGN, "Where the paper's literal numbers do not work").
+  /// effective (docs/paper.md, "Readings").
   double gain = 300.0;
 
   void Validate() const;

@@ -137,8 +137,8 @@ struct OnboardSpec {
   double max_observation_age_s = 1.0;  ///< older observations are not used
 };
 
-/// What the swarm does when a process dies or its data goes bad (README,
-/// "Faults and failsafes"). Detection itself is DDS liveliness, a process
+/// What the swarm does when a process dies or its data goes bad
+/// (docs/faults.md). Detection itself is DDS liveliness, a process
 /// option (--lease-ms): it must be fixed before a run is known.
 struct FaultSpec {
   /// A drone whose own-state data is older than this many control periods

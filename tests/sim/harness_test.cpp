@@ -1,6 +1,6 @@
 // The paper's results, reproduced by the in-process closed loop on the
 // shipped scenarios (deploy/scenarios). Tolerances are explained at each
-// assertion; the README's table lists the measured values.
+// assertion; the table of docs/paper.md lists the measured values.
 #include <catch2/catch.hpp>
 
 #include <algorithm>

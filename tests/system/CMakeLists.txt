@@ -126,7 +126,7 @@ shoal_system_test(NAME bad_credentials DOMAIN 139
 shoal_system_test(NAME keystore_bad_requests DOMAIN 140
                   TEST test_security.BadCredentials.test_the_keystore_tool_refuses_bad_requests)
 
-# Faults and failsafes (README, "Faults and failsafes"): one test per fault.
+# Faults and failsafes (docs/faults.md, "Faults and failsafes"): one test per fault.
 shoal_system_test(NAME fault_killed_follower DOMAIN 106
                   TEST test_failsafes.Failsafes.test_a_killed_follower_is_lost_within_the_lease)
 shoal_system_test(NAME fault_killed_leader DOMAIN 107

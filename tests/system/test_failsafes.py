@@ -1,10 +1,10 @@
-"""Faults injected into real runs, one test per row of the README's fault table.
+"""Faults injected into real runs, one test per row of the fault table (docs/faults.md).
 
 Each test kills or stalls a real process mid-run and asserts the bounded
 detection time (from the process logs' wall-clock stamps), the state the
 swarm ends in, the metrics after the fault and a complete run folder whose
 summary lists the events with their times. The measured times are printed
-(`detected after ... s`) so a run of these tests gives the README's numbers.
+(`detected after ... s`) so a run of these tests gives the numbers of docs/faults.md.
 """
 
 from __future__ import annotations
