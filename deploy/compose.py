@@ -205,7 +205,7 @@ def compose_text(project: str, ids: list[int], image: str, domain: int, run_name
         lines.append(f"    image: {quote(image)}")
         lines.append(f"    container_name: {quote(f'{project}-{name}')}")
         lines.append(f"    command: {flow(command)}")
-        lines.append(f"    environment:")
+        lines.append("    environment:")
         lines.append(f"      CYCLONEDDS_URI: {quote('file://' + DDS_CONFIG_IN_CONTAINER)}")
         lines.append(f"    volumes: {flow([*mounts, *extra_mounts])}")
         lines.append(f"    restart: {quote(restart)}")

@@ -5,7 +5,9 @@
 #   deploy/setup.sh --test   also what the tests use: podman, podman-compose,
 #                            docker-compose and debootstrap for the container
 #                            swarms, iproute2 and nftables for emulated hosts,
-#                            clang for the fuzz test (deploy/fuzz.sh)
+#                            clang for the fuzz test (deploy/fuzz.sh),
+#                            clang-format, clang-tidy and pyflakes3 for the
+#                            lint gate (deploy/lint.sh)
 set -euo pipefail
 
 packages=(
@@ -22,6 +24,7 @@ if [ "${1:-}" = "--test" ]; then
     iptables uidmap slirp4netns fuse-overlayfs
     iproute2 nftables
     clang
+    clang-format clang-tidy pyflakes3
   )
 elif [ -n "${1:-}" ]; then
   echo "setup: unknown argument '$1' (expected nothing or --test)" >&2

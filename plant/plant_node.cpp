@@ -140,6 +140,8 @@ bool PlantNode::Configure(const shoal_RunControl& rc) {
     Drone d;
     d.id = v.id;
     d.index = static_cast<int>(drones_.size());
+    d.watchdog = CommandWatchdog({clock_ == ClockMode::kRealtime, world_->control_period(),
+                                  opt_.thrust_timeout_s, opt_.lost_after_misses});
     d.pub = std::make_unique<dds::Publisher>(participant_,
                                              std::vector<std::string>{dds::DronePartition(v.id)});
     d.writer = std::make_unique<dds::Writer<shoal_Measurement>>(*d.pub, t_meas_);
@@ -258,7 +260,7 @@ void PlantNode::MarkLost(Drone& d, const std::string& why) {
 void PlantNode::MarkBack(Drone& d) {
   if (!d.lost) return;
   d.lost = false;
-  d.consecutive_misses = 0;
+  d.watchdog.Back();
   world_->SetLost(d.index, false);
   std::string detail = "drone " + std::to_string(d.id) + " back";
   spdlog::warn("step {} (t = {:.2f} s): drone {} answers again: awaited from the next step",
@@ -410,34 +412,7 @@ void PlantNode::Step(bool realtime, std::int64_t window_end_ns) {
                          d.lost ? 0.0 : d.tau_z);
       continue;
     }
-    if (d.got) {
-      if (realtime && d.thrust_timed_out && d.thrust_timeouts <= kLoggedThrustTimeouts) {
-        spdlog::warn("step {}: drone {} answers again after {} missed steps", k, d.id,
-                     d.consecutive_misses);
-      }
-      d.consecutive_misses = 0;
-      d.thrust_timed_out = false;
-    } else if (!stop_) {
-      ++misses_;
-      ++d.consecutive_misses;
-      if (realtime && !d.thrust_timed_out &&
-          d.consecutive_misses * world_->control_period() >= opt_.thrust_timeout_s) {
-        d.thrust_timed_out = true;
-        d.ZeroThrust();
-        // Logged for the first few times per drone and run, then every 100th.
-        if (++d.thrust_timeouts <= kLoggedThrustTimeouts || d.thrust_timeouts % 100 == 0) {
-          spdlog::warn("step {}: no command from drone {} for {:.3f} s: its thrust is zero "
-                       "until it answers (time-out {} of this run)",
-                       k, d.id, d.consecutive_misses * world_->control_period(), d.thrust_timeouts);
-        }
-      }
-      if (d.consecutive_misses >= opt_.lost_after_misses && !realtime) {
-        MarkLost(d, "no command for " + std::to_string(d.consecutive_misses) + " steps in a row");
-      } else if (d.consecutive_misses == 1 && !realtime) {
-        spdlog::warn("step {}: no command from drone {} within {} s, holding the last one", k,
-                     d.id, opt_.step_timeout_s);
-      }
-    }
+    if (d.got || !stop_) Watch(d, k, d.watchdog.EndOfStep(d.got));
     world_->SetCommand(static_cast<int>(i), d.tau, d.tau_z);
   }
   // Relay acoustic messages in sender order (deterministic inbox order).
@@ -447,6 +422,27 @@ void PlantNode::Step(bool realtime, std::int64_t window_end_ns) {
   acoustic_inbox_.clear();
   PublishTruth();
   world_->Advance();
+}
+
+void PlantNode::Watch(Drone& d, std::uint64_t k, const CommandWatchdog::Outcome& o) {
+  if (o.answers_again) {
+    spdlog::warn("step {}: drone {} answers again after {} missed steps", k, d.id,
+                 o.misses_in_a_row);
+  }
+  if (!o.miss) return;
+  ++misses_;
+  if (o.zero_thrust) d.ZeroThrust();
+  if (o.tell_timeout) {
+    spdlog::warn("step {}: no command from drone {} for {:.3f} s: its thrust is zero "
+                 "until it answers (time-out {} of this run)",
+                 k, d.id, o.silent_s, o.timeouts);
+  }
+  if (o.lost) {
+    MarkLost(d, "no command for " + std::to_string(o.misses_in_a_row) + " steps in a row");
+  } else if (o.first_miss) {
+    spdlog::warn("step {}: no command from drone {} within {} s, holding the last one", k,
+                 d.id, opt_.step_timeout_s);
+  }
 }
 
 void PlantNode::WatchSupervisor() {

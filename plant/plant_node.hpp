@@ -14,6 +14,7 @@
 #include "dds/rejects.hpp"
 #include "dds/shoal_dds.hpp"
 #include "scenario/scenario.hpp"
+#include "sim/command_watchdog.hpp"
 #include "sim/world.hpp"
 
 namespace shoal::app {
@@ -46,7 +47,6 @@ class PlantNode {
   void Wake();
 
  private:
-  static constexpr int kLoggedThrustTimeouts = 5;
   struct Drone {
     int id = 0;
     std::unique_ptr<dds::Publisher> pub;
@@ -62,9 +62,7 @@ class PlantNode {
     // from its latest command) and those received here so far.
     std::uint32_t acoustic_sent = 0, acoustic_received = 0;
     bool answered = false;  ///< command and acoustic messages of this step all in
-    int consecutive_misses = 0;
-    bool thrust_timed_out = false;  // realtime: silent past thrust_timeout_s
-    int thrust_timeouts = 0;        // how often in this run
+    CommandWatchdog watchdog;  // misses in a row, time-outs (set up at configure)
     bool lost = false;
     bool ever_lost = false;  // lost at least once in this run
     bool awaited = false;  // the current step waits for its answer
@@ -76,6 +74,8 @@ class PlantNode {
   bool WaitForStart();
   void Step(bool realtime, std::int64_t window_end_wall_ns);
   void TakeInputs(std::uint64_t step);
+  /// Acts on the watchdog's outcome for an awaited drone at the end of step k.
+  void Watch(Drone& d, std::uint64_t k, const CommandWatchdog::Outcome& o);
   /// A drone's process is gone (its command writer lost liveliness, or it
   /// missed too many steps): stop waiting for it, zero its thrust, tell the
   /// others (the lost roster in every measurement; a successor may lead).

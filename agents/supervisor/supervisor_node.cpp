@@ -608,6 +608,13 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   Flush(true);
   csv_->Flush();
   const double wall = static_cast<double>(WallNs() - wall_start_ns_) * 1e-9;
+  if (plant_) {  // the plant counts the misses and times the loop
+    metrics_.AddMiss(plant_->misses);
+    if (plant_->latency_samples > 0) {
+      metrics_.SetLatency(plant_->latency_p50_us, plant_->latency_p99_us, plant_->latency_max_us,
+                          static_cast<long>(plant_->latency_samples));
+    }
+  }
   nlohmann::json s = metrics_.Summary(wall);
   s["mode"] = "distributed";
   s["run_id"] = fmt::format("{:#x}", run_id_);
@@ -637,13 +644,8 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   s["rejected_samples"] = {{"supervisor", rejects_.total()},
                            {"plant", plant_ ? plant_->rejected_samples : 0}};
   if (plant_) {
-    s["misses"] = plant_->misses;
     s["lost_drones"] = plant_->lost_drones;
     if (plant_->latency_samples > 0) {
-      s["loop_latency_us"] = {{"p50", plant_->latency_p50_us},
-                              {"p99", plant_->latency_p99_us},
-                              {"max", plant_->latency_max_us},
-                              {"samples", plant_->latency_samples}};
       s["step_start_lateness_us"] = {{"p99", plant_->start_lateness_p99_us},
                                      {"max", plant_->start_lateness_max_us}};
       s["late_commands"] = plant_->late_commands;

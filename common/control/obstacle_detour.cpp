@@ -79,7 +79,6 @@ double MinSlotDistance(const ReferencePath& path, const Detour& d, double s_from
 Detour PlanDetour(const ReferencePath& path, double s_now, std::span<const Vector2d> slots,
                   const Vector2d& obstacle, double radius, const ObstacleAvoidanceParams& p) {
   const double need = radius + p.clearance;
-  const Detour none;
   // 1. Where along the path does some slot come too close?
   double s_a = std::numeric_limits<double>::infinity(), s_b = -s_a;
   for (double s = s_now; s <= path.length() + 1e-12; s += kSampleStep) {
@@ -93,7 +92,7 @@ Detour PlanDetour(const ReferencePath& path, double s_now, std::span<const Vecto
       }
     }
   }
-  if (!(s_b >= s_a)) return none;
+  if (!(s_b >= s_a)) return Detour{};  // none
 
   // 2. Smallest shift (either side) whose plateau clears, then 3. ramps; widen
   //    the plateau until the ramps clear too.
@@ -117,12 +116,12 @@ Detour PlanDetour(const ReferencePath& path, double s_now, std::span<const Vecto
         }
       }
     }
-    if (!best.active) return none;
+    if (!best.active) return Detour{};  // none
     if (MinDistance(path, best, s_now, best.s_end + p.ramp_length, slots, obstacle) >= need) {
       return best;
     }
   }
-  return none;
+  return Detour{};  // none
 }
 
 }  // namespace shoal

@@ -35,10 +35,6 @@ Qos& Qos::KeepLast(std::int32_t depth) {
   dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, depth);
   return *this;
 }
-Qos& Qos::KeepAll() {
-  dds_qset_history(qos_, DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED);
-  return *this;
-}
 Qos& Qos::Volatile() {
   dds_qset_durability(qos_, DDS_DURABILITY_VOLATILE);
   return *this;

@@ -98,7 +98,6 @@ class Qos {
   Qos& Reliable(dds_duration_t max_blocking_time = DDS_MSECS(100));
   Qos& BestEffort();
   Qos& KeepLast(std::int32_t depth);
-  Qos& KeepAll();
   Qos& Volatile();
   Qos& TransientLocal();
   /// AUTOMATIC liveliness with the given lease.

@@ -73,19 +73,6 @@ class Reader : public Entity {
   }
   std::int32_t TakeOne(Sample<T>& sample) noexcept { return TakeOne(sample.get(), &sample.info()); }
 
-  /// Like TakeOne, but drains the reader and keeps the newest valid sample
-  /// (a sensor stream consumer that only wants the latest). Returns 1, 0 or a
-  /// negative code.
-  std::int32_t TakeLatest(Sample<T>& sample) noexcept {
-    std::int32_t got = 0;
-    for (;;) {
-      const std::int32_t n = TakeOne(sample);
-      if (n < 0) return got > 0 ? got : n;
-      if (n == 0) return got;
-      got = 1;
-    }
-  }
-
   /// Number of writers currently matched, or a negative code.
   std::int32_t MatchedWriters() const noexcept {
     dds_subscription_matched_status_t status{};

@@ -31,11 +31,6 @@ class Writer : public Entity {
   /// a reliable history stayed full for max_blocking_time). Never throws.
   dds_return_t Write(const T& sample) noexcept { return dds_write(handle(), &sample); }
 
-  /// Write with an explicit source timestamp (ns, Cyclone's wall clock).
-  dds_return_t WriteAt(const T& sample, dds_time_t source_timestamp) noexcept {
-    return dds_write_ts(handle(), &sample, source_timestamp);
-  }
-
   /// Disposes the instance whose key fields `key_sample` holds.
   dds_return_t Dispose(const T& key_sample) noexcept { return dds_dispose(handle(), &key_sample); }
 

@@ -72,7 +72,7 @@ class RunMetrics {
   /// One step: samples in scenario vehicle order (index k = vehicles[k]).
   /// formation_scale is taken from the leader's sample.
   void Add(double t_s, const std::vector<DroneSample>& samples);
-  void AddMiss(int count = 1) { misses_ += count; }
+  void AddMiss(long count = 1) { misses_ += count; }
   void AddFailsafe(int count = 1) { failsafes_ += count; }
   void SetLatency(double p50_us, double p99_us, double max_us, long samples);
 
@@ -151,7 +151,8 @@ class RunMetrics {
   double min_obstacle_ = 1e300, min_obstacle_t_ = 0;
   int min_obstacle_id_ = 0;
   int collisions_ = 0;
-  int misses_ = 0, failsafes_ = 0;
+  long misses_ = 0;
+  int failsafes_ = 0;
   double last_scale_ = 1.0, last_change_t_ = -1e300;
   // Shape changes (formation.changes): per change, the first sample from
   // which the formation stayed within tolerance until the next change.

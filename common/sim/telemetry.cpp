@@ -35,7 +35,7 @@ void TelemetryWriter::Flush() {
 
 TelemetryRow TruthOnlyRow(std::uint64_t step, double t_s, int id, const VehicleState& truth,
                           const Vector3d& tau_applied, double tau_applied_z) {
-  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
   TelemetryRow r;
   r.step = step;
   r.t_s = t_s;
@@ -43,13 +43,13 @@ TelemetryRow TruthOnlyRow(std::uint64_t step, double t_s, int id, const VehicleS
   r.truth = truth;
   r.tau_applied = tau_applied;
   r.tau_applied_z = tau_applied_z;
-  r.out.tau_z = r.out.e_z = nan;
+  r.out.tau_z = r.out.e_z = kNan;
   ControlTerms& t = r.out.terms;
-  r.out.tau = t.tau = t.u_c = t.u_nn = t.u_r = t.u_ca = t.u_oa = Vector3d::Constant(nan);
-  t.e = Vector6d::Constant(nan);
-  t.c = t.w_norm = t.s = nan;
-  r.out.formation_scale = nan;
-  r.out.oldest_observation_age_s = nan;
+  r.out.tau = t.tau = t.u_c = t.u_nn = t.u_r = t.u_ca = t.u_oa = Vector3d::Constant(kNan);
+  t.e = Vector6d::Constant(kNan);
+  t.c = t.w_norm = t.s = kNan;
+  r.out.formation_scale = kNan;
+  r.out.oldest_observation_age_s = kNan;
   r.out.mode = kModeNoTelemetry;
   return r;
 }

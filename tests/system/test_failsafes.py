@@ -297,14 +297,20 @@ class Failsafes(ShoalTestCase):
         self.assertEqual(max(int(r["step"]) for r in rows[1]), 3999)
         # A realtime drone that was not scheduled in time skips a step (its
         # measurement is replaced by the next one) and writes no telemetry
-        # for it: every measurement a drone used is in the recording, and
-        # only those before its first step can be missing.
+        # for it. Every measurement a drone used from its first recorded
+        # step on is in the recording: only those before it (pushed out of
+        # its writer's history before the new supervisor's reader matched)
+        # can be missing.
         used = {d["id"]: d["measurements"] for d in s["drones"]}
         for i, r in rows.items():
-            recorded = sum(1 for x in r if x["mode"] != "256")
-            self.assertLessEqual(recorded, used[i], f"drone {i}")
-            self.assertLessEqual(used[i] - recorded, first,
-                                 f"drone {i}: {used[i]} measurements used, {recorded} recorded; "
+            steps = [int(x["step"]) for x in r if x["mode"] != "256"]
+            print(f"killed supervisor: drone {i} recorded from step {min(steps)}, "
+                  f"{used[i]} measurements used, {len(steps)} recorded")
+            self.assertLess(min(steps), s["attached_at_step"] - 400, f"drone {i}")
+            self.assertLessEqual(len(steps), used[i], f"drone {i}")
+            self.assertLessEqual(used[i] - len(steps), min(steps),
+                                 f"drone {i}: {used[i]} measurements used, {len(steps)} recorded "
+                                 f"from step {min(steps)}; "
                                  + (self.out / "attached" / "events.log").read_text())
         self.assertEqual(self.wait(plant, 30), 0)
         for i, d in drones.items():
