@@ -3,7 +3,7 @@
 #include "shoal_idl.h"
 
 const dds_topic_descriptor_t* const shoal_idl_descriptors[] = {
-    &shoal_Measurement_desc,    &shoal_ThrustCommand_desc, &shoal_AcousticOut_desc,
+    &shoal_Measurement_desc,    &shoal_ThrustCommand_desc,  &shoal_AcousticOut_desc,
     &shoal_GroundTruth_desc,    &shoal_DroneTelemetry_desc, &shoal_DroneStatus_desc,
     &shoal_PlantStatus_desc,    &shoal_RunControl_desc,     &shoal_ArmCommand_desc,
     &shoal_RecorderStatus_desc,

@@ -1,15 +1,15 @@
 // shoal-plant: the simulated world behind DDS.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <atomic>
 #include <exception>
 #include <iostream>
 
-#include "dds/shoal_dds.hpp"
-#include "plant_node.hpp"
 #include "app/process.hpp"
 #include "app/security_options.hpp"
+#include "dds/shoal_dds.hpp"
+#include "plant_node.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -21,10 +21,14 @@ int main(int argc, char** argv) {
   int domain = 0;
   double lease_ms = 500.0;
   bool list_topics = false;
-  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+  app.add_option("--domain", domain, "DDS domain id")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
   app.add_option("--log-level", level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str();
-  app.add_option("--lease-ms", lease_ms, "liveliness lease of every topic that has one (ms; the same on every process): a peer silent this long is lost")
+  app.add_option("--lease-ms", lease_ms,
+                 "liveliness lease of every topic that has one (ms; the same on every process): a "
+                 "peer silent this long is lost")
       ->check(CLI::Range(10.0, 60000.0))
       ->capture_default_str();
   app.add_option("--step-timeout-s", opt.step_timeout_s,

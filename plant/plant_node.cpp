@@ -7,8 +7,8 @@
 #include <cstring>
 #include <thread>
 
-#include "dds/adapters.hpp"
 #include "app/process.hpp"
+#include "dds/adapters.hpp"
 
 namespace shoal::app {
 namespace {
@@ -42,16 +42,16 @@ double Percentile(std::vector<double>& values, size_t from, double q,
 }
 
 double Max(const std::vector<double>& values, size_t from) {
-  return from >= values.size() ? 0.0 : *std::max_element(values.begin() + static_cast<long>(from),
-                                                         values.end());
+  return from >= values.size()
+             ? 0.0
+             : *std::max_element(values.begin() + static_cast<long>(from), values.end());
 }
 
 }  // namespace
 
 PlantNode::PlantNode(const PlantOptions& o)
     : opt_(o),
-      participant_(o.domain, nullptr, "shoal-plant",
-                   o.security ? &*o.security : nullptr),
+      participant_(o.domain, nullptr, "shoal-plant", o.security ? &*o.security : nullptr),
       t_meas_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
       t_cmd_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
       t_acoustic_(participant_),
@@ -388,7 +388,8 @@ void PlantNode::Step(bool realtime, std::int64_t window_end_ns) {
     dds::ToIdl(m_, d.id, run_id_, wire_.get());
     d.published_wall_ns = WallNs();
     const dds_return_t rc = d.writer->Write(wire_.get());
-    if (rc < 0) spdlog::warn("step {}: measurement to drone {} failed: {}", k, d.id, dds::RetcodeText(rc));
+    if (rc < 0)
+      spdlog::warn("step {}: measurement to drone {} failed: {}", k, d.id, dds::RetcodeText(rc));
   }
   // Wait for every live drone's command for step k (and the acoustic messages
   // it says it sent), up to the timeout (lockstep) or the step's window
@@ -433,15 +434,16 @@ void PlantNode::Watch(Drone& d, std::uint64_t k, const CommandWatchdog::Outcome&
   ++misses_;
   if (o.zero_thrust) d.ZeroThrust();
   if (o.tell_timeout) {
-    spdlog::warn("step {}: no command from drone {} for {:.3f} s: its thrust is zero "
-                 "until it answers (time-out {} of this run)",
-                 k, d.id, o.silent_s, o.timeouts);
+    spdlog::warn(
+        "step {}: no command from drone {} for {:.3f} s: its thrust is zero "
+        "until it answers (time-out {} of this run)",
+        k, d.id, o.silent_s, o.timeouts);
   }
   if (o.lost) {
     MarkLost(d, "no command for " + std::to_string(o.misses_in_a_row) + " steps in a row");
   } else if (o.first_miss) {
-    spdlog::warn("step {}: no command from drone {} within {} s, holding the last one", k,
-                 d.id, opt_.step_timeout_s);
+    spdlog::warn("step {}: no command from drone {} within {} s, holding the last one", k, d.id,
+                 opt_.step_timeout_s);
   }
 }
 
@@ -456,9 +458,10 @@ void PlantNode::WatchSupervisor() {
   // Without a supervisor the mission goes on (the leader may hold, per the
   // scenario's policy); a new supervisor can attach and record.
   if (gone) {
-    spdlog::warn("step {} (t = {:.2f} s): the supervisor is gone (its run control lost "
-                 "liveliness): the run goes on",
-                 world_->step(), world_->time());
+    spdlog::warn(
+        "step {} (t = {:.2f} s): the supervisor is gone (its run control lost "
+        "liveliness): the run goes on",
+        world_->step(), world_->time());
   } else {
     spdlog::info("step {} (t = {:.2f} s): a supervisor is back", world_->step(), world_->time());
   }
@@ -506,9 +509,10 @@ void PlantNode::WaitForRecorder(std::uint64_t k) {
       seen = recorder_window_.recorded();
       moved = WallNs();
     } else if (static_cast<double>(WallNs() - moved) * 1e-9 > opt_.recorder_wait_s) {
-      spdlog::warn("step {}: the recorder has not moved from step {} for {:.1f} s: the run goes "
-                   "on without waiting for it (it may lose steps, which it counts)",
-                   k, seen, opt_.recorder_wait_s);
+      spdlog::warn(
+          "step {}: the recorder has not moved from step {} for {:.1f} s: the run goes "
+          "on without waiting for it (it may lose steps, which it counts)",
+          k, seen, opt_.recorder_wait_s);
       recorder_window_.GiveUp();
       break;
     }
@@ -593,9 +597,10 @@ int PlantNode::Run() {
                run_id_, completed ? "done" : "stopped", world_->step(), world_->time(), wall,
                misses_);
   if (recorder_waits_ > 0) {
-    spdlog::info("run {:#x}: held back {} times for the recorder, {:.3f} s in all (longest "
-                 "{:.3f} s)",
-                 run_id_, recorder_waits_, recorder_wait_total_s_, recorder_wait_max_s_);
+    spdlog::info(
+        "run {:#x}: held back {} times for the recorder, {:.3f} s in all (longest "
+        "{:.3f} s)",
+        run_id_, recorder_waits_, recorder_wait_total_s_, recorder_wait_max_s_);
   }
   if (completed) {
     PublishStatus(shoal_PLANT_DONE, "completed");

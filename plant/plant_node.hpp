@@ -23,14 +23,14 @@ struct PlantOptions {
   dds_domainid_t domain = 0;
   std::optional<dds::SecurityFiles> security;  ///< DDS Security (checked), or none
   dds_duration_t liveliness_lease = shoal::dds::kDefaultLivelinessLease;
-  double step_timeout_s = 2.0;   ///< lockstep: wall-clock wait for a drone's command
-  int lost_after_misses = 3;     ///< consecutive misses after which a drone is lost
+  double step_timeout_s = 2.0;  ///< lockstep: wall-clock wait for a drone's command
+  int lost_after_misses = 3;    ///< consecutive misses after which a drone is lost
   /// realtime: a drone whose last command is older than this (run time) gets
   /// zero thrust until it answers again, as a vehicle's thrusters time out
   /// without commands.
   double thrust_timeout_s = 0.5;
-  double match_timeout_s = 20.0; ///< wait for every drone and the supervisor to match
-  double stop_timeout_s = 30.0;  ///< after the run, wait this long for STOP
+  double match_timeout_s = 20.0;  ///< wait for every drone and the supervisor to match
+  double stop_timeout_s = 30.0;   ///< after the run, wait this long for STOP
   /// lockstep: the longest wall-clock wait for a recorder that does not move
   /// before the run goes on without waiting for it
   double recorder_wait_s = 10.0;
@@ -57,16 +57,16 @@ class PlantNode {
       tau.setZero();
       tau_z = 0.0;
     }
-    bool got = false;                 // command for the current step received
+    bool got = false;  // command for the current step received
     // Acoustic messages the drone says it has sent in this run (cumulative,
     // from its latest command) and those received here so far.
     std::uint32_t acoustic_sent = 0, acoustic_received = 0;
-    bool answered = false;  ///< command and acoustic messages of this step all in
+    bool answered = false;     ///< command and acoustic messages of this step all in
     CommandWatchdog watchdog;  // misses in a row, time-outs (set up at configure)
     bool lost = false;
     bool ever_lost = false;  // lost at least once in this run
-    bool awaited = false;  // the current step waits for its answer
-    int index = 0;  // in the world
+    bool awaited = false;    // the current step waits for its answer
+    int index = 0;           // in the world
     std::int64_t published_wall_ns = 0;
   };
 
@@ -126,8 +126,8 @@ class PlantNode {
   dds::ReadCondition recorder_cond_;
 
   std::atomic<bool> stop_{false};
-  bool stop_requested_ = false;  // RunControl STOP for this run
-  bool supervisor_gone_ = false; // the supervisor's RunControl writer lost its liveliness
+  bool stop_requested_ = false;   // RunControl STOP for this run
+  bool supervisor_gone_ = false;  // the supervisor's RunControl writer lost its liveliness
   std::uint64_t run_id_ = 0;
   ClockMode clock_ = ClockMode::kLockstep;
   double rate_factor_ = 1.0;
@@ -137,10 +137,10 @@ class PlantNode {
   std::vector<std::pair<int, AcousticMessage>> acoustic_inbox_;
   long misses_ = 0, late_ = 0;
   dds::RecorderWindow recorder_window_;
-  long recorder_waits_ = 0;        // steps held back for the recorder in this run
+  long recorder_waits_ = 0;  // steps held back for the recorder in this run
   double recorder_wait_total_s_ = 0.0, recorder_wait_max_s_ = 0.0;
   dds::RejectCounts rejects_;
-  int active_leader_ = 0;  // the world's, as last reported
+  int active_leader_ = 0;     // the world's, as last reported
   std::size_t answered_ = 0;  ///< drones answered in the current step (NoteAnswer)
   std::size_t awaited_ = 0;   ///< drones the current step waits for
   std::vector<double> latencies_us_;

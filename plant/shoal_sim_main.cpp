@@ -10,7 +10,9 @@
 int main(int argc, char** argv) {
   CLI::App app{"shoal-sim: the DANNC formation mission in one process (no DDS)"};
   std::string scenario_path, out_dir;
-  app.add_option("scenario", scenario_path, "scenario YAML file")->required()->check(CLI::ExistingFile);
+  app.add_option("scenario", scenario_path, "scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--out", out_dir, "run folder to write (telemetry.csv, summary.json, ...)");
   CLI11_PARSE(app, argc, argv);
   try {

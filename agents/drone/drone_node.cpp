@@ -22,8 +22,8 @@ std::int64_t Ns(double seconds) { return std::llround(seconds * 1e9); }
 
 std::uint64_t NewIncarnation() {
   std::random_device rd;
-  const std::uint64_t r = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^
-                          static_cast<std::uint64_t>(WallNs());
+  const std::uint64_t r =
+      (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^ static_cast<std::uint64_t>(WallNs());
   return r == 0 ? 1 : r;
 }
 
@@ -274,8 +274,9 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
       spdlog::info("step {}: disarmed, {}", wire.step, ready ? "ready to arm" : "waiting for data");
     }
   } else if (stale) {
-    if (state_ != shoal_DRONE_STALE) SetFlightState(shoal_DRONE_STALE,
-                   fmt::format("own-state data {:.3f} s old: zero thrust", out_.own_age_s));
+    if (state_ != shoal_DRONE_STALE)
+      SetFlightState(shoal_DRONE_STALE,
+                     fmt::format("own-state data {:.3f} s old: zero thrust", out_.own_age_s));
   } else if (fresh && state_ != shoal_DRONE_RUNNING) {
     SetFlightState(shoal_DRONE_RUNNING,
                    state_ == shoal_DRONE_FAILSAFE ? "the plant is back" : "fresh data again");
@@ -370,7 +371,8 @@ void DroneNode::Watch() {
   const bool last_step_done = steps_ > 0 && last_step_ + 1 >= steps_;  // the run is over
   if (realtime_ && armed_ && state_ == shoal_DRONE_RUNNING && last_measurement_ns_ > 0 &&
       measurements_ > 0 && !last_step_done) {
-    const double limit_s = faults_.stale_after_periods * control_period_s_ / std::min(rate_factor_, 1.0);
+    const double limit_s =
+        faults_.stale_after_periods * control_period_s_ / std::min(rate_factor_, 1.0);
     const double age_s = static_cast<double>(WallNs() - last_measurement_ns_) * 1e-9;
     if (age_s > limit_s) {
       CommandZero();

@@ -105,8 +105,8 @@ class DroneNode {
   bool realtime_ = false;
   double rate_factor_ = 1.0;
   std::uint64_t incarnation_ = 0;
-  bool started_ = false;      // the run was started (or joined)
-  bool armed_ = false;        // thrust on (a joining drone waits for the supervisor)
+  bool started_ = false;  // the run was started (or joined)
+  bool armed_ = false;    // thrust on (a joining drone waits for the supervisor)
   bool arm_requested_ = false;
   bool ready_to_arm_ = false;
   double fresh_since_s_ = -1.0;  // run time since which the data has been fresh (disarmed)

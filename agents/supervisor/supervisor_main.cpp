@@ -1,7 +1,7 @@
 // shoal-supervisor SCENARIO --out DIR: orchestrates and records one run.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <atomic>
 #include <exception>
 #include <iostream>
@@ -24,7 +24,9 @@ int main(int argc, char** argv) {
   bool no_progress = false, list_topics = false, print_vehicles = false;
   app.add_option("scenario", opt.scenario_path, "scenario YAML file")->check(CLI::ExistingFile);
   app.add_option("--out", opt.out_dir, "run folder to write")->capture_default_str();
-  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+  app.add_option("--domain", domain, "DDS domain id")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
   app.add_option("--clock", clock, "override the scenario's clock: lockstep or realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--rate", opt.rate_factor, "realtime: simulated seconds per wall-clock second")
@@ -38,10 +40,13 @@ int main(int argc, char** argv) {
                  "abort when the plant sends no ground truth for this long")
       ->check(CLI::Range(0.1, 3600.0))
       ->capture_default_str();
-  app.add_option("--plot", opt.plot_script, "python script that draws the figures into the run folder");
+  app.add_option("--plot", opt.plot_script,
+                 "python script that draws the figures into the run folder");
   app.add_option("--log-level", level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str();
-  app.add_option("--lease-ms", lease_ms, "liveliness lease of every topic that has one (ms; the same on every process): a peer silent this long is lost")
+  app.add_option("--lease-ms", lease_ms,
+                 "liveliness lease of every topic that has one (ms; the same on every process): a "
+                 "peer silent this long is lost")
       ->check(CLI::Range(10.0, 60000.0))
       ->capture_default_str();
   app.add_flag("--no-progress", no_progress, "no progress line on stderr");
@@ -49,8 +54,9 @@ int main(int argc, char** argv) {
                "record a run already in progress (its supervisor died): no CONFIGURE or START of "
                "a new run; the run id comes from the plant");
   app.add_flag("--list-topics", list_topics, "print the topic table and exit");
-  app.add_flag("--print-vehicles", print_vehicles,
-               "validate the scenario, print its vehicle ids (one per line, leader first) and exit");
+  app.add_flag(
+      "--print-vehicles", print_vehicles,
+      "validate the scenario, print its vehicle ids (one per line, leader first) and exit");
   shoal::app::SecurityOptions security;
   shoal::app::AddSecurityOptions(app, security);
   CLI11_PARSE(app, argc, argv);

@@ -136,10 +136,10 @@ class SupervisorNode {
   std::int64_t plant_lost_ns_ = 0;  // wall clock its liveliness was lost (0: alive)
   std::string plant_detail_;
   std::map<std::uint64_t, StepRecord> pending_;
-  StepJoin join_;  // when a pending step is written
+  StepJoin join_;                // when a pending step is written
   dds::TelemetryReport report_;  // the telemetry sample being taken
   std::uint64_t next_emit_ = 0;
-  bool any_emitted_ = false;  // a step was written or counted (gaps count from there)
+  bool any_emitted_ = false;          // a step was written or counted (gaps count from there)
   std::uint64_t reported_steps_ = 0;  // next_emit_ as last told in RecorderStatus
   bool reported_any_ = false;
   std::uint64_t last_truth_step_ = 0;
@@ -162,10 +162,10 @@ class SupervisorNode {
   };
   std::vector<EventRecord> event_log_;
   std::int64_t created_ns_ = 0;  // wall clock the supervisor started: the events' origin
-  std::vector<int> lost_;                          // ascending
-  std::map<int, std::uint64_t> incarnation_;       // drone id -> its process's incarnation
-  std::map<int, std::uint64_t> armed_incarnation_; // the incarnation last armed
-  int leading_ = 0;                                // who leads, as the supervisor knows it
+  std::vector<int> lost_;        // ascending
+  std::map<int, std::uint64_t> incarnation_;        // drone id -> its process's incarnation
+  std::map<int, std::uint64_t> armed_incarnation_;  // the incarnation last armed
+  int leading_ = 0;                                 // who leads, as the supervisor knows it
   long rejoins_ = 0, handovers_ = 0;
   long returns_ = 0;  // drones lost then heard again from the same process
   bool degraded_ = false;

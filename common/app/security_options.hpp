@@ -2,9 +2,9 @@
 // The DDS Security flags every shoal process takes (--keystore,
 // --keystore-margin-h), and their check before the participant exists.
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <ctime>

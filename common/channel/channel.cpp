@@ -79,7 +79,9 @@ void LinkSpec::Validate(const std::string& where) const {
 }
 
 Link::Link(const LinkSpec& spec, std::uint64_t seed)
-    : spec_(spec), loss_(spec.loss, Mix(seed ^ 0x4c6f7373ULL)), jitter_rng_(Mix(seed ^ 0x4a697474ULL)) {}
+    : spec_(spec),
+      loss_(spec.loss, Mix(seed ^ 0x4c6f7373ULL)),
+      jitter_rng_(Mix(seed ^ 0x4a697474ULL)) {}
 
 std::optional<double> Link::OfferWithExtraDelay(double t_s, double extra_delay_s) {
   ++stats_.offered;
@@ -119,7 +121,8 @@ void AcousticSpec::Validate(const std::string& where) const {
   if (message_bytes < 1 || message_bytes > 65536) {
     Fail(where, "message_bytes", "must be in [1, 65536]", message_bytes);
   }
-  if (!(range_m > 0.0) || !std::isfinite(range_m)) Fail(where, "range_m", "must be positive", range_m);
+  if (!(range_m > 0.0) || !std::isfinite(range_m))
+    Fail(where, "range_m", "must be positive", range_m);
 }
 
 std::uint64_t LinkSeed(std::uint64_t run_seed, int kind, int from, int to) {

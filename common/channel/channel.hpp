@@ -94,11 +94,11 @@ class Link {
 /// physics of an underwater modem: propagation at the speed of sound, the
 /// packet's air time from its size and the bit rate, and a maximum range.
 struct AcousticSpec {
-  LinkSpec link;                  ///< loss and jitter (its delay_s adds to the physics)
+  LinkSpec link;  ///< loss and jitter (its delay_s adds to the physics)
   double sound_speed_mps = 1500.0;
-  double bit_rate_bps = 0.0;      ///< 0: packet air time neglected
+  double bit_rate_bps = 0.0;  ///< 0: packet air time neglected
   int message_bytes = 32;
-  double range_m = 1000.0;        ///< farther receivers get nothing
+  double range_m = 1000.0;  ///< farther receivers get nothing
 
   /// Latency of one message over `distance_m`: propagation plus air time.
   double Latency(double distance_m) const;

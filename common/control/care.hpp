@@ -6,8 +6,8 @@
 namespace shoal {
 
 struct CareResult {
-  Eigen::MatrixXd P;     ///< stabilising solution, symmetric positive semi-definite
-  double residual = 0;   ///< ‖AᵀP + PA + Q − P B R⁻¹ Bᵀ P‖_F
+  Eigen::MatrixXd P;    ///< stabilising solution, symmetric positive semi-definite
+  double residual = 0;  ///< ‖AᵀP + PA + Q − P B R⁻¹ Bᵀ P‖_F
   int sign_iterations = 0;
   int newton_iterations = 0;
 };

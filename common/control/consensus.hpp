@@ -22,9 +22,9 @@ struct RelativeState {
 
 /// One term of the sum in eq. 12.
 struct ConsensusLink {
-  double a = 1.0;                       ///< a_ij (or a_iL for the reference)
-  RelativeState rel;                    ///< x_j − x_i
-  Vector2d delta_j = Vector2d::Zero();  ///< δ_j, NED (m); zero for the reference
+  double a = 1.0;                            ///< a_ij (or a_iL for the reference)
+  RelativeState rel;                         ///< x_j − x_i
+  Vector2d delta_j = Vector2d::Zero();       ///< δ_j, NED (m); zero for the reference
   Vector2d delta_rate_j = Vector2d::Zero();  ///< δ̇_j, NED (m/s), of a time-varying formation
 };
 

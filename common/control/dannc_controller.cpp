@@ -27,9 +27,8 @@ bool InputFinite(const ControllerInput& in) {
 
 }  // namespace
 
-DanncController::DanncController(const ControllerParams& params,
-                                 const CollisionAvoidanceParams& ca, const Vector3d& mass_diag,
-                                 const ObstacleRepulsionParams& oa)
+DanncController::DanncController(const ControllerParams& params, const CollisionAvoidanceParams& ca,
+                                 const Vector3d& mass_diag, const ObstacleRepulsionParams& oa)
     : params_((params.Validate(), params)),
       ca_((ca.Validate(), ca)),
       oa_((oa.Validate(), oa)),
@@ -59,17 +58,17 @@ StepStatus DanncController::Step(const ControllerInput& in, double dt, ControlTe
   x_nn << e.head<3>(), in.nu;
 
   out.e = e;
-  out.u_c = coupling_.value() * (gains_.K * e);  // eq. 13
-  out.u_nn = nn_.Output(x_nn);                   // eq. 17
-  out.u_r = robust_.Output(btpe, in.t_s);        // eq. 23
+  out.u_c = coupling_.value() * (gains_.K * e);                                  // eq. 13
+  out.u_nn = nn_.Output(x_nn);                                                   // eq. 17
+  out.u_r = robust_.Output(btpe, in.t_s);                                        // eq. 23
   out.u_ca = CollisionAvoidanceForce(in.neighbours_b, ca_, in.formation_scale);  // eq. 27
   out.u_oa = ObstacleRepulsionForce(in.obstacles, oa_);
-  out.tau = out.u_c - out.u_nn - out.u_r + out.u_ca;                             // eq. 28
+  out.tau = out.u_c - out.u_nn - out.u_r + out.u_ca;  // eq. 28
   if (oa_.enabled) out.tau += out.u_oa;
 
-  coupling_.Update(btpe, dt);   // eq. 14
-  nn_.Update(x_nn, btpe, dt);   // eq. 18
-  robust_.Update(btpe, dt);     // eq. 24
+  coupling_.Update(btpe, dt);  // eq. 14
+  nn_.Update(x_nn, btpe, dt);  // eq. 18
+  robust_.Update(btpe, dt);    // eq. 24
   out.c = coupling_.value();
   out.w_norm = nn_.WeightNorm();
   out.s = robust_.value();

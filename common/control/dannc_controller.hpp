@@ -18,22 +18,22 @@
 namespace shoal {
 
 struct ControllerInput {
-  double t_s = 0.0;                    ///< run time (s); enters eq. 23 through e^{−t}
-  double psi = 0.0;                    ///< own heading, NED (rad)
-  Vector3d nu = Vector3d::Zero();      ///< own body velocity (u, v, r)
-  Vector2d delta_i = Vector2d::Zero(); ///< own (scaled) formation offset, NED (m)
-  std::span<const ConsensusLink> links;     ///< neighbours and, for the leader, the reference
-  std::span<const Vector2d> neighbours_b;   ///< relative positions p_j − p_i, body (m), for eq. 27
+  double t_s = 0.0;                        ///< run time (s); enters eq. 23 through e^{−t}
+  double psi = 0.0;                        ///< own heading, NED (rad)
+  Vector3d nu = Vector3d::Zero();          ///< own body velocity (u, v, r)
+  Vector2d delta_i = Vector2d::Zero();     ///< own (scaled) formation offset, NED (m)
+  std::span<const ConsensusLink> links;    ///< neighbours and, for the leader, the reference
+  std::span<const Vector2d> neighbours_b;  ///< relative positions p_j − p_i, body (m), for eq. 27
   std::span<const ObstacleObservation> obstacles;  ///< sonar contacts, body frame, for u_OA
   /// δ̇_i (NED, m/s) of a time-varying formation (eq. 29); enters the
   /// velocity part of e_i with the neighbours' δ̇_j.
   Vector2d delta_rate_i = Vector2d::Zero();
-  double formation_scale = 1.0;             ///< scales the avoidance band with δ(t)
+  double formation_scale = 1.0;  ///< scales the avoidance band with δ(t)
 };
 
 /// Everything one step computed, for the command and the telemetry.
 struct ControlTerms {
-  Vector3d tau = Vector3d::Zero();   ///< u_i, body frame (N, N, N·m), before saturation
+  Vector3d tau = Vector3d::Zero();  ///< u_i, body frame (N, N, N·m), before saturation
   Vector3d u_c = Vector3d::Zero();
   Vector3d u_nn = Vector3d::Zero();
   Vector3d u_r = Vector3d::Zero();

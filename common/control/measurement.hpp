@@ -57,7 +57,8 @@ struct PassageObservation {
   double delta = 0.0;        ///< Δ, safety margin for the vehicles' size (m)
   double to_entrance = 0.0;  ///< along-track distance to the entrance, negative once inside (m)
   double length = 0.0;       ///< passage length along its axis (m)
-  double axis_psi = 0.0;     ///< heading of the axis (entrance → exit) minus own heading, wrapped (rad)
+  double axis_psi =
+      0.0;  ///< heading of the axis (entrance → exit) minus own heading, wrapped (rad)
 };
 
 /// State of the reference trajectory x_L (NED), given to the leader.
@@ -81,11 +82,11 @@ struct AcousticMessage {
 
 struct Measurement {
   std::uint64_t step = 0;
-  double t_s = 0.0;       ///< run time of the sample (s)
+  double t_s = 0.0;  ///< run time of the sample (s)
   /// Time the own-state sensors took psi and nu (s, run clock); older than
   /// t_s when their link delays or loses samples.
   double own_stamp_s = 0.0;
-  double psi = 0.0;       ///< own heading from the compass, NED (rad)
+  double psi = 0.0;                ///< own heading from the compass, NED (rad)
   Vector3d nu = Vector3d::Zero();  ///< own body velocity (u, v, r) from DVL/IMU
   /// 6-DOF only (zero in 3 DOF): own depth from the pressure sensor, NED z
   /// (m, positive down), and its rate, the NED vertical velocity (m/s).
@@ -103,7 +104,7 @@ struct Measurement {
   bool has_fix = false;             ///< positioning sensor present (leader)
   Vector3d eta = Vector3d::Zero();  ///< absolute pose when has_fix
   bool has_reference = false;
-  ReferenceState reference;         ///< nominal reference when has_reference
+  ReferenceState reference;  ///< nominal reference when has_reference
 
   int n_acoustic = 0;
   std::array<AcousticMessage, kMaxAcoustic> acoustic{};

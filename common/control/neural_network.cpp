@@ -29,7 +29,8 @@ NeuralNetworkTerm::NeuralNetworkTerm(const BasisParams& basis, double gamma_w,
                                      const Vector3d& bound_per_axis, double epsilon)
     : basis_(basis),
       gamma_w_(gamma_w),
-      bounds_{ProjectionBound{bound_per_axis[0], epsilon}, ProjectionBound{bound_per_axis[1], epsilon},
+      bounds_{ProjectionBound{bound_per_axis[0], epsilon},
+              ProjectionBound{bound_per_axis[1], epsilon},
               ProjectionBound{bound_per_axis[2], epsilon}} {
   w_.setZero(basis.neurons, 3);
   phi_.setZero(basis.neurons);

@@ -23,7 +23,7 @@ namespace shoal {
 struct Detour {
   bool active = false;
   double s_begin = 0, s_full = 0, s_release = 0, s_end = 0;
-  double shift = 0;          ///< h (m), + starboard of the nominal path
+  double shift = 0;                      ///< h (m), + starboard of the nominal path
   Vector2d obstacle = Vector2d::Zero();  ///< the obstacle it avoids, NED (m)
 
   /// o(s), do/ds and d²o/ds²; zero outside [s_begin, s_end].

@@ -57,8 +57,8 @@ void OwnStatePredictor::Reset() noexcept {
   wrapped_ = false;
 }
 
-bool OwnStatePredictor::Predict(double t0, double psi0, const Vector3d& nu0, double t1,
-                                double& psi, Vector3d& nu) const noexcept {
+bool OwnStatePredictor::Predict(double t0, double psi0, const Vector3d& nu0, double t1, double& psi,
+                                Vector3d& nu) const noexcept {
   psi = psi0;
   nu = nu0;
   if (!std::isfinite(t0) || !std::isfinite(t1) || !std::isfinite(psi0) || !nu0.allFinite() ||

@@ -34,10 +34,10 @@ namespace shoal {
 
 /// What the drone knows of its own dynamics (surge, sway, yaw).
 struct OwnModel {
-  Vector3d mass_diag{12.81, 20.01, 0.12};     ///< M incl. added mass (kg, kg, kg·m²)
-  Vector3d damping_linear{28.27, 134.74, 0.07};  ///< dL (N·s/m, N·s/m, N·m·s)
+  Vector3d mass_diag{12.81, 20.01, 0.12};         ///< M incl. added mass (kg, kg, kg·m²)
+  Vector3d damping_linear{28.27, 134.74, 0.07};   ///< dL (N·s/m, N·s/m, N·m·s)
   Vector3d damping_quadratic = Vector3d::Zero();  ///< dQ (N·s²/m², N·s²/m², N·m·s²)
-  Vector3d tau_max{40.0, 20.0, 4.0};          ///< |τ_k| the thrusters deliver (N, N, N·m)
+  Vector3d tau_max{40.0, 20.0, 4.0};              ///< |τ_k| the thrusters deliver (N, N, N·m)
 
   void Validate() const;  ///< throws std::invalid_argument naming the field and value
 };
@@ -76,8 +76,8 @@ class OwnStatePredictor {
   };
   OwnModel model_;
   std::array<Command, kHistory> hist_{};
-  int head_ = 0;   // next slot to write
-  int count_ = 0;  // commands held (≤ kHistory), in time order ending at head_ − 1
+  int head_ = 0;          // next slot to write
+  int count_ = 0;         // commands held (≤ kHistory), in time order ending at head_ − 1
   bool wrapped_ = false;  // older commands were dropped
 };
 

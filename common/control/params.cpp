@@ -21,8 +21,8 @@ bool NonNeg(double v) { return std::isfinite(v) && v >= 0.0; }
 }  // namespace
 
 void ControllerParams::Validate() const {
-  Require(q_diag.allFinite() && (q_diag.array() > 0).all(), "controller.q_diag",
-          q_diag.transpose(), "must be finite and positive (Q positive definite)");
+  Require(q_diag.allFinite() && (q_diag.array() > 0).all(), "controller.q_diag", q_diag.transpose(),
+          "must be finite and positive (Q positive definite)");
   Require(basis.neurons >= 1 && basis.neurons <= kMaxNeurons, "controller.neurons", basis.neurons,
           "must be in [1, 64]");
   Require(Pos(basis.width), "controller.width", basis.width, "must be finite and positive");
@@ -57,8 +57,7 @@ void CollisionAvoidanceParams::Validate() const {
 
 void ObstacleAvoidanceParams::Validate() const {
   Require(Pos(r_in), "obstacle_avoidance.r_in", r_in, "must be finite and positive");
-  Require(NonNeg(clearance), "obstacle_avoidance.clearance", clearance,
-          "must be finite and >= 0");
+  Require(NonNeg(clearance), "obstacle_avoidance.clearance", clearance, "must be finite and >= 0");
   Require(Pos(ramp_length), "obstacle_avoidance.ramp_length", ramp_length,
           "must be finite and positive");
   Require(Pos(max_shift) && max_shift <= 30.0, "obstacle_avoidance.max_shift", max_shift,

@@ -49,7 +49,7 @@ struct ControllerParams {
   double c_min = 1.0;      ///< projection bounds of c_i
   double c_max = 2.0;
 
-  double gamma_w = 5.0;   ///< Γ_W, weight adaptation rate (eq. 18)
+  double gamma_w = 5.0;  ///< Γ_W, weight adaptation rate (eq. 18)
   /// θ_M per column of Ŵ, i.e. per output axis (surge, sway, yaw) (eq. 19–21
   /// allow one bound function per column). The network must learn the damping
   /// D·ν, which the double-integrator design of eq. 9 leaves out (28.27·0.2 ≈
@@ -58,7 +58,7 @@ struct ControllerParams {
   /// sway 5.5·√11 ≈ 18 N under the 20 N limit, surge 10·√11 ≈ 33 N under 40 N,
   /// yaw 0.3·√11 ≈ 1 N·m.
   Vector3d w_bound{10.0, 5.5, 0.3};
-  double w_epsilon = 0.1; ///< ε_θ, projection tolerance (eq. 21)
+  double w_epsilon = 0.1;  ///< ε_θ, projection tolerance (eq. 21)
 
   double gamma_s = 0.01;       ///< Γ_S (eq. 24)
   double s_max = 0.5;          ///< bound on S_i (the paper's S_i is unbounded)
@@ -70,9 +70,9 @@ struct ControllerParams {
 /// Repulsive potential between vehicles (eq. 26–27).
 struct CollisionAvoidanceParams {
   bool enabled = true;
-  double d_in = 4.0;    ///< m
-  double d_out = 7.0;   ///< D_out, m
-  double sigma = 3.0;   ///< σ_ij, m²
+  double d_in = 4.0;   ///< m
+  double d_out = 7.0;  ///< D_out, m
+  double sigma = 3.0;  ///< σ_ij, m²
   /// Gain on eq. 27 (N per unit of phi). Eq. 27 as printed yields at most
   /// 1/(2√σ) ≈ 0.29 N, negligible beside the formation force; the gain makes it
   /// effective (docs/paper.md, "Readings").
@@ -84,8 +84,8 @@ struct CollisionAvoidanceParams {
 /// Bézier obstacle detour of the reference (Algorithm 1).
 struct ObstacleAvoidanceParams {
   bool enabled = true;
-  double r_in = 12.0;        ///< plan a detour when an obstacle is this close to the leader, m
-  double clearance = 3.3;    ///< wanted distance from every formation slot to the obstacle surface, m
+  double r_in = 12.0;      ///< plan a detour when an obstacle is this close to the leader, m
+  double clearance = 3.3;  ///< wanted distance from every formation slot to the obstacle surface, m
   double ramp_length = 6.0;  ///< along-track length of each Bézier ramp, m
   /// Largest lateral shift of the reference a detour may take, m (at most
   /// 30). In a field of obstacles a wide formation would otherwise swing far
@@ -103,11 +103,12 @@ struct ObstacleAvoidanceParams {
 /// the whole formation (a field of obstacles, a moving one). See
 /// control/obstacle_repulsion.hpp for the law.
 struct ObstacleRepulsionParams {
-  bool enabled = false;  ///< off in the paper's scenarios (they have the detour only)
+  bool enabled = false;    ///< off in the paper's scenarios (they have the detour only)
   double clearance = 1.0;  ///< m from the obstacle surface no drone may come closer than
   double band = 3.0;       ///< m: the force acts from clearance + band inward
-  double gain = 20.0;      ///< N at the middle of the band (it grows without bound towards the clearance)
-  double damping = 40.0;   ///< N·s/m on the speed of approach inside the band
+  double gain =
+      20.0;  ///< N at the middle of the band (it grows without bound towards the clearance)
+  double damping = 40.0;  ///< N·s/m on the speed of approach inside the band
 
   void Validate() const;
 };

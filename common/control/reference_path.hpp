@@ -31,9 +31,9 @@ class ReferencePath {
  private:
   struct Piece {
     double s0, len;
-    Vector2d p0;     // start point
-    double psi0;     // heading at start
-    double kappa;    // 0 for lines
+    Vector2d p0;   // start point
+    double psi0;   // heading at start
+    double kappa;  // 0 for lines
   };
   std::vector<Piece> pieces_;
   double total_ = 0.0;

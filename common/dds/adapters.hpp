@@ -1,7 +1,8 @@
 #pragma once
 // Conversions between the IDL types of the per-step topics (the wire types)
 // and the domain types (shoal::Measurement and the rest, common/control), at
-// the edge of a process: Measurement first, then the records below. Control code never sees the IDL type (docs/contributing.md, "Layers").
+// the edge of a process: Measurement first, then the records below. Control code never sees the IDL
+// type (docs/contributing.md, "Layers").
 //
 // Exactness:
 // - Doubles are copied by assignment: bit-exact, NaN and infinities
@@ -31,8 +32,8 @@
 
 #include "control/measurement.hpp"
 #include "control/onboard_controller.hpp"
-#include "model/vehicle_model.hpp"
 #include "dds/sample.hpp"
+#include "model/vehicle_model.hpp"
 #include "shoal_idl.h"
 
 namespace shoal::dds {
@@ -104,12 +105,12 @@ void FromIdl(const shoal_GroundTruth& in, std::vector<TruthRecord>& out);
 /// A drone's command for one step, as the plant applies it.
 struct ThrustCommand {
   std::uint64_t step = 0;
-  double t_s = 0.0;                     ///< when it was computed (the measurement's step time)
-  Vector3d tau = Vector3d::Zero();      ///< before saturation, body frame (N, N, N·m)
-  double tau_z = 0.0;                   ///< heave, before allocation (N; 6-DOF)
-  bool valid = false;                   ///< false: zero thrust at once, tau not to be applied
+  double t_s = 0.0;                       ///< when it was computed (the measurement's step time)
+  Vector3d tau = Vector3d::Zero();        ///< before saturation, body frame (N, N, N·m)
+  double tau_z = 0.0;                     ///< heave, before allocation (N; 6-DOF)
+  bool valid = false;                     ///< false: zero thrust at once, tau not to be applied
   std::int64_t measurement_stamp_ns = 0;  ///< the answered Measurement's stamp (loop latency)
-  std::uint32_t acoustic_sent = 0;      ///< AcousticOut messages written so far
+  std::uint32_t acoustic_sent = 0;        ///< AcousticOut messages written so far
 };
 
 ConvertStatus ToIdl(const ThrustCommand& c, std::int32_t drone_id, std::uint64_t run_id,

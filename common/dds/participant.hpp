@@ -42,8 +42,7 @@ struct Domain;
 class Participant : public Entity {
  public:
   explicit Participant(dds_domainid_t domain_id, const char* config_xml = nullptr,
-                       std::string_view identity = {},
-                       const SecurityFiles* security = nullptr);
+                       std::string_view identity = {}, const SecurityFiles* security = nullptr);
   Participant(Participant&&) noexcept = default;
   Participant& operator=(Participant&& other) noexcept;
   ~Participant();

@@ -130,7 +130,7 @@ struct QosOptions {
   /// Status, LockstepStream and RunControl profiles (ns, > 0); every end of
   /// a topic must use the same lease (a reader's lease must be >= the writer's).
   dds_duration_t liveliness_lease = kDefaultLivelinessLease;
-  std::int32_t recording_depth = kDefaultRecordingDepth;      ///< Recording profile (samples, > 0)
+  std::int32_t recording_depth = kDefaultRecordingDepth;  ///< Recording profile (samples, > 0)
 };
 
 Qos SensorStreamQos();
@@ -198,11 +198,11 @@ inline constexpr std::array<TopicInfo, 10> kTopics{{
     {kGroundTruthTopic, "shoal::GroundTruth", Profile::kRecording, "", "plant -> supervisor",
      "control rate (100 Hz)", "recorded: deep reliable history without back-pressure"},
     {kDroneTelemetryTopic, "shoal::DroneTelemetry", Profile::kRecording, "drone/<id>",
-     "drone i -> supervisor",
-     "control rate (100 Hz) per drone", "recorded: deep reliable history without back-pressure"},
+     "drone i -> supervisor", "control rate (100 Hz) per drone",
+     "recorded: deep reliable history without back-pressure"},
     {kDroneStatusTopic, "shoal::DroneStatus", Profile::kStatus, "drone/<id>",
-     "drone i -> supervisor",
-     "on change", "current state for late joiners; liveliness lease detects a dead drone"},
+     "drone i -> supervisor", "on change",
+     "current state for late joiners; liveliness lease detects a dead drone"},
     {kPlantStatusTopic, "shoal::PlantStatus", Profile::kStatus, "", "plant -> supervisor",
      "on change and 1 Hz", "current state for late joiners; liveliness lease detects a dead plant"},
     {kRunControlTopic, "shoal::RunControl", Profile::kRunControl, "", "supervisor -> all",

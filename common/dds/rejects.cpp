@@ -17,12 +17,18 @@ bool Within(double v, double limit) { return std::abs(v) <= limit; }
 
 std::string_view RejectName(Reject reason) {
   switch (reason) {
-    case Reject::kSender: return "from another drone's partition";
-    case Reject::kRunId: return "of another run";
-    case Reject::kUnknownId: return "for an unknown drone id";
-    case Reject::kNonFinite: return "non-finite";
-    case Reject::kOutOfRange: return "out of range";
-    case Reject::kOversized: return "oversized";
+    case Reject::kSender:
+      return "from another drone's partition";
+    case Reject::kRunId:
+      return "of another run";
+    case Reject::kUnknownId:
+      return "for an unknown drone id";
+    case Reject::kNonFinite:
+      return "non-finite";
+    case Reject::kOutOfRange:
+      return "out of range";
+    case Reject::kOversized:
+      return "oversized";
   }
   return "?";
 }

@@ -97,8 +97,10 @@ std::string VerifiedText(const std::filesystem::path& file, X509_STORE* store,
   if (!p7) Fail(file, "not an S/MIME signed document (" + OpensslErrors() + ")");
   BioPtr out(BIO_new(BIO_s_mem()));
   if (PKCS7_verify(p7.get(), nullptr, store, content, out.get(), PKCS7_TEXT) != 1) {
-    Fail(file, "signature does not verify against " + ca_file.string() + " (tampered, or "
-                   "signed by another CA: " + OpensslErrors() + ")");
+    Fail(file, "signature does not verify against " + ca_file.string() +
+                   " (tampered, or "
+                   "signed by another CA: " +
+                   OpensslErrors() + ")");
   }
   char* data = nullptr;
   const long n = BIO_get_mem_data(out.get(), &data);
@@ -134,9 +136,12 @@ std::string FileUri(const std::filesystem::path& p) {
 
 SecurityFiles KeystoreFiles(const std::filesystem::path& keystore, std::string_view name) {
   const std::filesystem::path own = keystore / std::string(name);
-  return SecurityFiles{keystore / "identity_ca.pem", own / "cert.pem",
-                       own / "key.pem",              keystore / "permissions_ca.pem",
-                       keystore / "governance.p7s",  own / "permissions.p7s"};
+  return SecurityFiles{keystore / "identity_ca.pem",
+                       own / "cert.pem",
+                       own / "key.pem",
+                       keystore / "permissions_ca.pem",
+                       keystore / "governance.p7s",
+                       own / "permissions.p7s"};
 }
 
 SecurityCheck CheckSecurity(const SecurityFiles& f, std::chrono::seconds margin) {
@@ -152,8 +157,8 @@ SecurityCheck CheckSecurity(const SecurityFiles& f, std::chrono::seconds margin)
     if (::stat(f.private_key.c_str(), &st) == 0 && (st.st_mode & 077) != 0) {
       char mode[8];
       std::snprintf(mode, sizeof mode, "%03o", st.st_mode & 0777);
-      Fail(f.private_key, std::string("readable by group or others (mode ") + mode +
-                              "); chmod 600 it");
+      Fail(f.private_key,
+           std::string("readable by group or others (mode ") + mode + "); chmod 600 it");
     }
     // Never a pass-phrase prompt: an encrypted key is refused, not waited on.
     pem_password_cb* no_passphrase = [](char*, int, int, void*) -> int { return -1; };
@@ -189,8 +194,8 @@ SecurityCheck CheckSecurity(const SecurityFiles& f, std::chrono::seconds margin)
   const std::string grant = VerifiedText(f.permissions, permissions_store.get(), f.permissions_ca);
   const Clock::time_point grant_end = GrantEnd(grant, f.permissions);
   if (grant_end < limit) {
-    Fail(f.permissions, "the grant ends " + Iso(grant_end) + ", within the margin of " +
-                            margin_text);
+    Fail(f.permissions,
+         "the grant ends " + Iso(grant_end) + ", within the margin of " + margin_text);
   }
 
   char name[256];

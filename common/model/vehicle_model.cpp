@@ -50,7 +50,8 @@ Vector3d VehicleModel::Unmodelled(const Vector3d& nu) {
 }
 
 Vector3d VehicleModel::Disturbance(double t) {
-  return {-0.1 * std::sin(0.5 * t) * std::cos(0.3 * t), -0.1 * std::sin(0.2 * t) * std::cos(0.5 * t),
+  return {-0.1 * std::sin(0.5 * t) * std::cos(0.3 * t),
+          -0.1 * std::sin(0.2 * t) * std::cos(0.5 * t),
           -0.1 * std::sin(0.1 * t) * std::cos(0.6 * t)};
 }
 
@@ -66,7 +67,7 @@ Vector6d VehicleModel::Derivative(double t, const Vector6d& x, const Vector3d& t
   if (params_.disturbance) force += Disturbance(t);
 
   Vector6d dx;
-  dx.head<3>() = Rot3(psi) * nu;            // eq. 2
+  dx.head<3>() = Rot3(psi) * nu;                 // eq. 2
   dx.tail<3>() = inv_mass_.cwiseProduct(force);  // eq. 3 / 9
   return dx;
 }

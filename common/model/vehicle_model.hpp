@@ -79,8 +79,7 @@ class VehicleModel {
 
   /// Advances the state by h seconds with one RK4 step, tau held constant
   /// (zero-order hold). Heading is wrapped to (−pi, pi].
-  VehicleState Step(double t_s, const VehicleState& s, const Vector3d& tau_applied,
-                    double h) const;
+  VehicleState Step(double t_s, const VehicleState& s, const Vector3d& tau_applied, double h) const;
 
  private:
   VehicleParams params_;

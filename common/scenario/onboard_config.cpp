@@ -53,7 +53,8 @@ OnboardConfig MakeOnboardConfig(const Scenario& s, int id) {
   c.stale_after_s = s.faults.stale_after_periods * s.ControlPeriod();
   c.predict_neighbours = s.onboard.neighbour_prediction == NeighbourPrediction::kConstantVelocity;
   c.predict_own_state = s.onboard.predict_own_state;
-  const bool successor = std::find(c.successors.begin(), c.successors.end(), id) != c.successors.end();
+  const bool successor =
+      std::find(c.successors.begin(), c.successors.end(), id) != c.successors.end();
   if (v.leader || successor) {
     c.waypoints = s.reference.waypoints;
     c.speed_mps = s.reference.speed_mps;

@@ -28,15 +28,15 @@ class CommandWatchdog {
 
   /// The outcome of one step for one awaited drone.
   struct Outcome {
-    bool miss = false;          ///< no command this step: count a miss, hold the last one
-    bool first_miss = false;    ///< lockstep: the first of a row (tell it)
-    bool zero_thrust = false;   ///< realtime: silent past the time-out, from now on
-    bool tell_timeout = false;  ///< that time-out is one to tell
-    bool lost = false;          ///< lockstep: too many in a row, the drone is lost
-    bool answers_again = false; ///< realtime: it answered after a told time-out
-    int misses_in_a_row = 0;    ///< including this one (before a reset by an answer)
-    double silent_s = 0.0;      ///< misses_in_a_row × period
-    int timeouts = 0;           ///< realtime time-outs in this run so far
+    bool miss = false;           ///< no command this step: count a miss, hold the last one
+    bool first_miss = false;     ///< lockstep: the first of a row (tell it)
+    bool zero_thrust = false;    ///< realtime: silent past the time-out, from now on
+    bool tell_timeout = false;   ///< that time-out is one to tell
+    bool lost = false;           ///< lockstep: too many in a row, the drone is lost
+    bool answers_again = false;  ///< realtime: it answered after a told time-out
+    int misses_in_a_row = 0;     ///< including this one (before a reset by an answer)
+    double silent_s = 0.0;       ///< misses_in_a_row × period
+    int timeouts = 0;            ///< realtime time-outs in this run so far
   };
 
   explicit CommandWatchdog(const CommandWatchdogConfig& config = {}) noexcept : cfg_(config) {}

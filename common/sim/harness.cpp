@@ -126,14 +126,14 @@ HarnessResult RunHarness(const Scenario& s, const HarnessOptions& opt) {
         if (opt.on_row) opt.on_row(row);
       }
       if (vt.id == s.LeaderId()) {
-        if (outs[i].detour_active != detour_was)
-        {
+        if (outs[i].detour_active != detour_was) {
           const Detour& dt = drones[i]->detour();
           log(t, outs[i].detour_active
-                     ? fmt::format("leader: obstacle detour begins (obstacle at ({:.2f}, {:.2f}), "
-                                   "shift {:+.2f} m, ramps s = [{:.1f}, {:.1f}] and [{:.1f}, {:.1f}] m)",
-                                   dt.obstacle.x(), dt.obstacle.y(), dt.shift, dt.s_begin,
-                                   dt.s_full, dt.s_release, dt.s_end)
+                     ? fmt::format(
+                           "leader: obstacle detour begins (obstacle at ({:.2f}, {:.2f}), "
+                           "shift {:+.2f} m, ramps s = [{:.1f}, {:.1f}] and [{:.1f}, {:.1f}] m)",
+                           dt.obstacle.x(), dt.obstacle.y(), dt.shift, dt.s_begin, dt.s_full,
+                           dt.s_release, dt.s_end)
                      : std::string("leader: detour ends"));
         }
         detour_was = outs[i].detour_active;

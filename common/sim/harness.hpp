@@ -6,9 +6,8 @@
 // `shoal-sim`; the distributed lockstep run computes the same numbers.
 
 #include <functional>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "scenario/scenario.hpp"
 #include "sim/telemetry.hpp"
@@ -16,7 +15,8 @@
 namespace shoal {
 
 struct HarnessOptions {
-  std::string out_dir;  ///< run folder (telemetry.csv, events.log, summary.json, scene.json); empty: none
+  std::string
+      out_dir;  ///< run folder (telemetry.csv, events.log, summary.json, scene.json); empty: none
   /// Called every step with each drone's telemetry row (for tests).
   std::function<void(const TelemetryRow&)> on_row;
 };

@@ -16,8 +16,8 @@ RunMetrics::RunMetrics(const Scenario& s, MetricsOptions opt) : s_(s), opt_(opt)
     d.id = s.vehicles[a].id;
     drones_.push_back(d);
     for (size_t b = a + 1; b < s.vehicles.size(); ++b) {
-      pairs_.push_back({s.vehicles[a].id, s.vehicles[b].id, static_cast<int>(a),
-                        static_cast<int>(b)});
+      pairs_.push_back(
+          {s.vehicles[a].id, s.vehicles[b].id, static_cast<int>(a), static_cast<int>(b)});
     }
   }
   if (s_.schedule.size() != static_cast<int>(s.vehicles.size())) {
@@ -72,9 +72,10 @@ void RunMetrics::AddAttitude(double t, const DroneSample& d, DroneStats& st) {
     const double rate = static_cast<double>(w.reversals) / opt_.unstable_window_s;
     if (share >= opt_.unstable_saturation && rate >= opt_.unstable_reversals_per_s &&
         unstable_.empty()) {
-      unstable_ = fmt::format("drone {} yaw loop unstable: a limit cycle at the thrust limit "
-                              "(yaw saturated {:.0f} % of {:.1f}–{:.1f} s, {:.1f} reversals/s)",
-                              d.id, 100.0 * share, w.start_s, t, rate);
+      unstable_ = fmt::format(
+          "drone {} yaw loop unstable: a limit cycle at the thrust limit "
+          "(yaw saturated {:.0f} % of {:.1f}–{:.1f} s, {:.1f} reversals/s)",
+          d.id, 100.0 * share, w.start_s, t, rate);
       unstable_t_ = t;
       unstable_id_ = d.id;
     }
@@ -92,9 +93,9 @@ void RunMetrics::AddAttitude(double t, const DroneSample& d, DroneStats& st) {
 
 std::string RunMetrics::below_d_in_reason() const {
   if (!below_d_in()) return "";
-  return fmt::format("drones {} and {} came within {:.2f} m of each other at {:.2f} s (d_in {:.2f} m)",
-                     below_d_in_.i, below_d_in_.j, below_d_in_.distance_m, below_d_in_.t_s,
-                     below_d_in_.d_in_m);
+  return fmt::format(
+      "drones {} and {} came within {:.2f} m of each other at {:.2f} s (d_in {:.2f} m)",
+      below_d_in_.i, below_d_in_.j, below_d_in_.distance_m, below_d_in_.t_s, below_d_in_.d_in_m);
 }
 
 void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
@@ -105,8 +106,8 @@ void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
     if (!d.eta.allFinite() || !d.nu.allFinite()) {
       Diverge(t, fmt::format("vehicle {} state is not finite", d.id));
     } else if (d.nu.head<2>().norm() > opt_.max_speed_mps) {
-      Diverge(t, fmt::format("vehicle {} at {:.1f} m/s (limit {:.1f})", d.id,
-                             d.nu.head<2>().norm(), opt_.max_speed_mps));
+      Diverge(t, fmt::format("vehicle {} at {:.1f} m/s (limit {:.1f})", d.id, d.nu.head<2>().norm(),
+                             opt_.max_speed_mps));
     }
   }
   if (!divergence_.empty()) return;  // a non-finite state never reaches the numbers
@@ -333,8 +334,8 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
     json cj = {{"at_s", c.at_s}, {"end_s", c.end_s}, {"shape", c.shape}};
     // Converged: within tolerance from some sample until the next change
     // (or the end of the run), counted from the end of the blend.
-    cj["converged_after_s"] = c.judged && c.good_since_t >= 0.0 ? json(c.good_since_t - c.end_s)
-                                                                : json(nullptr);
+    cj["converged_after_s"] =
+        c.judged && c.good_since_t >= 0.0 ? json(c.good_since_t - c.end_s) : json(nullptr);
     cj["max_pair_error_m"] = c.judged ? json(c.max_error_m) : json(nullptr);
     changes.push_back(cj);
   }
@@ -347,8 +348,8 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
   j["misses"] = misses_;
   j["failsafes"] = failsafes_;
   if (has_latency_) {
-    j["loop_latency_us"] = {{"p50", lat_p50_}, {"p99", lat_p99_}, {"max", lat_max_},
-                            {"samples", lat_n_}};
+    j["loop_latency_us"] = {
+        {"p50", lat_p50_}, {"p99", lat_p99_}, {"max", lat_max_}, {"samples", lat_n_}};
   } else {
     j["loop_latency_us"] = nullptr;
   }
@@ -363,7 +364,8 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
   bool any_attitude = false;
   for (const DroneStats& d : drones_) {
     AttitudeBin sum;
-    for (std::size_t b = static_cast<std::size_t>(std::ceil(attitude_from - 1e-9)); b < d.bins.size(); ++b) {
+    for (std::size_t b = static_cast<std::size_t>(std::ceil(attitude_from - 1e-9));
+         b < d.bins.size(); ++b) {
       sum.e_psi_sq += d.bins[b].e_psi_sq;
       sum.r_sq += d.bins[b].r_sq;
       sum.saturated += d.bins[b].saturated;
@@ -383,16 +385,17 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
       worst_sat = std::max(worst_sat, share.maxCoeff());
       any_attitude = true;
     }
-    drones.push_back({{"id", d.id},
-                      {"attitude", att},
-                      {"c", d.c},
-                      {"c_max", d.c_max},
-                      {"w_norm", d.w},
-                      {"w_norm_max", d.w_max},
-                      {"s", d.s},
-                      {"s_max", d.s_max},
-                      {"peak_tau", {d.peak[0], d.peak[1], d.peak[2]}},
-                      {"peak_tau_after_transient", {d.peak_after[0], d.peak_after[1], d.peak_after[2]}}});
+    drones.push_back(
+        {{"id", d.id},
+         {"attitude", att},
+         {"c", d.c},
+         {"c_max", d.c_max},
+         {"w_norm", d.w},
+         {"w_norm_max", d.w_max},
+         {"s", d.s},
+         {"s_max", d.s_max},
+         {"peak_tau", {d.peak[0], d.peak[1], d.peak[2]}},
+         {"peak_tau_after_transient", {d.peak_after[0], d.peak_after[1], d.peak_after[2]}}});
   }
   j["drones"] = drones;
   if (any_attitude) {

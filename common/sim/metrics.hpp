@@ -4,10 +4,9 @@
 // and `shoal-supervisor`, so both report the same numbers.
 
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "model/types.hpp"
 #include "scenario/scenario.hpp"
@@ -112,7 +111,7 @@ class RunMetrics {
 
   struct PairTrack {
     int i, j;
-    int a, b;        // indices in the scenario's vehicles
+    int a, b;  // indices in the scenario's vehicles
     double passage_min = 1e300, passage_max = -1e300;
     bool in_collision = false;
   };
@@ -172,7 +171,8 @@ class RunMetrics {
   int min_wall_id_ = 0;
   double rms_sum_ = 0.0;
   long rms_n_ = 0;
-  std::vector<std::pair<double, double>> steady_errors_;  // (t, max |err|), for rms after convergence
+  std::vector<std::pair<double, double>>
+      steady_errors_;  // (t, max |err|), for rms after convergence
   bool has_latency_ = false;
   double lat_p50_ = 0, lat_p99_ = 0, lat_max_ = 0;
   long lat_n_ = 0;

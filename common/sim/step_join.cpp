@@ -22,7 +22,9 @@ void StepJoin::Note(Stream& s, std::uint64_t step, std::int64_t now_ns) const no
   s.last_ns = std::max(s.last_ns, now_ns);
 }
 
-void StepJoin::Truth(std::uint64_t step, std::int64_t now_ns) noexcept { Note(truth_, step, now_ns); }
+void StepJoin::Truth(std::uint64_t step, std::int64_t now_ns) noexcept {
+  Note(truth_, step, now_ns);
+}
 
 void StepJoin::Telemetry(std::size_t drone, std::uint64_t step, std::int64_t now_ns) noexcept {
   if (drone < drones_.size()) Note(drones_[drone], step, now_ns);

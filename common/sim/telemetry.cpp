@@ -68,9 +68,9 @@ void TelemetryWriter::Write(const TelemetryRow& r) {
   v3(r.out.terms.u_r);
   v3(r.out.terms.u_ca);
   for (int k = 0; k < 6; ++k) fmt::format_to(it, ",{}", r.out.terms.e[k]);
-  fmt::format_to(it, ",{},{},{},{},{},{},{}", r.out.terms.c,
-                 r.out.terms.w_norm, r.out.terms.s, r.out.formation_scale,
-                 r.out.detour_active ? 1 : 0, r.out.mode, r.out.oldest_observation_age_s);
+  fmt::format_to(it, ",{},{},{},{},{},{},{}", r.out.terms.c, r.out.terms.w_norm, r.out.terms.s,
+                 r.out.formation_scale, r.out.detour_active ? 1 : 0, r.out.mode,
+                 r.out.oldest_observation_age_s);
   fmt::format_to(it, ",{},{},{},{},{},{},{}", r.truth.z, r.truth.phi, r.truth.theta, r.truth.w,
                  r.out.tau_z, r.tau_applied_z, r.out.e_z);
   v3(r.out.terms.u_oa);

@@ -39,8 +39,10 @@ Verdict JudgeRun(const VerdictInput& in) {
       v.reason = fmt::format("{}", fmt::join(why, ", "));
     } else {
       v.code = 4;
-      if (!in.lost.empty()) why.push_back(fmt::format("drone(s) {} lost", fmt::join(in.lost, ", ")));
-      if (in.handovers > 0) why.push_back(fmt::format("drone {} led after a hand-over", in.leading));
+      if (!in.lost.empty())
+        why.push_back(fmt::format("drone(s) {} lost", fmt::join(in.lost, ", ")));
+      if (in.handovers > 0)
+        why.push_back(fmt::format("drone {} led after a hand-over", in.leading));
       if (in.rejoins > 0) why.push_back(fmt::format("{} drone(s) rejoined", in.rejoins));
       if (in.returns > 0) why.push_back(fmt::format("{} drone(s) back after a stall", in.returns));
       v.reason = fmt::format("completed degraded: {}", fmt::join(why, ", "));
@@ -61,16 +63,21 @@ Verdict JudgeRun(const VerdictInput& in) {
     }
   }
   if (!in.unstable.empty() && host_late) {
-    v.reason += fmt::format("; {} from {:.1f} s, with only {:.0f} % of the commands in time: the "
-                            "realtime loop did not keep its timing on this host",
-                            in.unstable, in.unstable_t_s, 100.0 * in.commands_in_time);
+    v.reason += fmt::format(
+        "; {} from {:.1f} s, with only {:.0f} % of the commands in time: the "
+        "realtime loop did not keep its timing on this host",
+        in.unstable, in.unstable_t_s, 100.0 * in.commands_in_time);
   }
   if (in.truth_gaps > 0 || in.telemetry_gaps > 0) {
-    v.reason += fmt::format("; recording incomplete: {} step(s) without truth, {} row(s) "
-                            "without telemetry (metrics cover what arrived)",
-                            in.truth_gaps, in.telemetry_gaps);
+    v.reason += fmt::format(
+        "; recording incomplete: {} step(s) without truth, {} row(s) "
+        "without telemetry (metrics cover what arrived)",
+        in.truth_gaps, in.telemetry_gaps);
   }
-  v.result = v.code == 0 ? "ok" : v.code == 4 ? "degraded" : v.code == 130 ? "interrupted" : "failed";
+  v.result = v.code == 0     ? "ok"
+             : v.code == 4   ? "degraded"
+             : v.code == 130 ? "interrupted"
+                             : "failed";
   return v;
 }
 

@@ -30,9 +30,9 @@ struct VerdictInput {
   // Faults seen during the run.
   bool degraded = false;  ///< drones lost (by the supervisor or the plant's count)
   int rejoins = 0, returns = 0, handovers = 0;
-  int leading = 0;             ///< who led at the end
-  std::vector<int> lost;       ///< drones lost, ascending
-  std::vector<int> cut_off;    ///< drones cut off from the reference by those losses
+  int leading = 0;           ///< who led at the end
+  std::vector<int> lost;     ///< drones lost, ascending
+  std::vector<int> cut_off;  ///< drones cut off from the reference by those losses
   // The flight.
   int collisions = 0;
   std::string below_d_in;  ///< RunMetrics::below_d_in_reason(), "" when none
@@ -48,7 +48,7 @@ struct VerdictInput {
 };
 
 struct Verdict {
-  int code = 0;        ///< exit status: 0 ok, 3 failed, 4 degraded, 130 interrupted, other early ends
+  int code = 0;  ///< exit status: 0 ok, 3 failed, 4 degraded, 130 interrupted, other early ends
   std::string result;  ///< "ok", "degraded", "failed" or "interrupted"
   std::string reason;
   /// What failed it, machine-readable: "ended" (an early end), "cut_off",

@@ -3,9 +3,8 @@
 // integrate) on the complete mission, after a warm-up. A replaced global
 // operator new counts every heap allocation in this executable (which is why
 // it is one of its own).
-#include <catch2/catch.hpp>
-
 #include <atomic>
+#include <catch2/catch.hpp>
 #include <cstdlib>
 #include <memory>
 #include <new>
@@ -64,8 +63,8 @@ TEST_CASE("steady state: no heap allocation in the drone's or the plant's contro
           "[alloc]") {
   // The paper's complete mission; a shape change with 30 drones; the field
   // of obstacles with per-drone repulsion; the 6-DOF model with depth.
-  const char* name = GENERATE("paper-complete", "grid-30-column", "wedge-10-field",
-                              "bluerov2-depth");
+  const char* name =
+      GENERATE("paper-complete", "grid-30-column", "wedge-10-field", "bluerov2-depth");
   INFO("scenario " << name);
   Mission mission(name);
   World& world = mission.world;
@@ -104,8 +103,8 @@ TEST_CASE("steady state: no heap allocation in the drone's or the plant's contro
     }
   }
   INFO("steps counted: " << counted << " x " << world.size() << " vehicles; plant: measure "
-                          << measure_allocs << ", command/acoustic " << command_allocs
-                          << ", integrate " << advance_allocs);
+                         << measure_allocs << ", command/acoustic " << command_allocs
+                         << ", integrate " << advance_allocs);
   CHECK(drone_allocs == 0);
   CHECK(plant_allocs == 0);
 }

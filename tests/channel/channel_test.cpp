@@ -1,7 +1,6 @@
 #include "channel/channel.hpp"
 
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -103,7 +102,7 @@ TEST_CASE("delay and jitter: never negative, bounded, in order unless reordering
     const auto at = fifo.Offer(t);
     REQUIRE(at.has_value());
     REQUIRE(*at >= t + s.delay_s);
-    REQUIRE(*at >= last);                                  // never overtakes
+    REQUIRE(*at >= last);  // never overtakes
     REQUIRE(*at <= std::max(last, t + s.delay_s + s.jitter_s));
     last = *at;
   }
@@ -156,16 +155,30 @@ TEST_CASE("bad channel settings are errors naming the field", "[channel][validat
     }
     return std::string("no error");
   };
-  CHECK_THAT(message([] { LossSpec{1.0, 0.0}.Validate("channel.camera"); }),
+  CHECK_THAT(message([] {
+               LossSpec{1.0, 0.0}.Validate("channel.camera");
+             }),
              Catch::Contains("channel.camera.loss"));
   CHECK_THAT(message([] { LossSpec{0.5, 0.5}.Validate("c"); }), Catch::Contains("c.burst_length"));
   // 90 % loss with bursts of 2 would need P(good -> bad) > 1: bursts of at least 9.
   CHECK_THAT(message([] { LossSpec{0.9, 2.0}.Validate("c"); }), Catch::Contains("too short"));
-  CHECK_THAT(message([] { LinkSpec s; s.delay_s = -0.1; s.Validate("c"); }),
+  CHECK_THAT(message([] {
+               LinkSpec s;
+               s.delay_s = -0.1;
+               s.Validate("c");
+             }),
              Catch::Contains("c.delay_s"));
-  CHECK_THAT(message([] { LinkSpec s; s.jitter_s = std::nan(""); s.Validate("c"); }),
+  CHECK_THAT(message([] {
+               LinkSpec s;
+               s.jitter_s = std::nan("");
+               s.Validate("c");
+             }),
              Catch::Contains("c.jitter_s"));
-  CHECK_THAT(message([] { AcousticSpec a; a.sound_speed_mps = 0; a.Validate("a"); }),
+  CHECK_THAT(message([] {
+               AcousticSpec a;
+               a.sound_speed_mps = 0;
+               a.Validate("a");
+             }),
              Catch::Contains("a.sound_speed_mps"));
   CHECK(message([] { LossSpec{0.3, 5.0}.Validate("c"); }) == "no error");
 }

@@ -42,7 +42,8 @@ TEST_CASE("Heave gains are the LQR gains of the vertical double integrator", "[h
 TEST_CASE("Heave force: consensus error, gains and the buoyancy feed-forward", "[heave]") {
   const HeaveGains k{5.0, 18.0};
   // In formation (z_j − z_i = δz_j − δz_i) and at rest: only −(W − B).
-  std::array<HeaveLink, 2> in_formation{HeaveLink{1.0, 1.0, 0.0, 1.0}, HeaveLink{1.0, -2.0, 0.0, -2.0}};
+  std::array<HeaveLink, 2> in_formation{HeaveLink{1.0, 1.0, 0.0, 1.0},
+                                        HeaveLink{1.0, -2.0, 0.0, -2.0}};
   HeaveOutput h = HeaveForce(0.0, in_formation, k, 0.98);
   CHECK(h.e_z == Approx(0.0).margin(1e-15));
   CHECK(h.tau_z == Approx(-0.98));

@@ -33,7 +33,7 @@ struct State {
 
 struct Reference {
   State x;
-  Vector3d max_abs_nu = Vector3d::Zero();     // along the trajectory
+  Vector3d max_abs_nu = Vector3d::Zero();      // along the trajectory
   Vector3d max_abs_nu_dot = Vector3d::Zero();  // along the trajectory
 };
 
@@ -115,7 +115,8 @@ void CheckClose(const State& got, const State& want, double rel = 1e-10, double 
 }
 
 /// The closed form of the header, one held command, linear damping.
-State ClosedForm(const OwnModel& m, double psi0, const Vector3d& nu0, const Vector3d& tau, double h) {
+State ClosedForm(const OwnModel& m, double psi0, const Vector3d& nu0, const Vector3d& tau,
+                 double h) {
   State s;
   s.psi = psi0;
   for (int k = 0; k < 3; ++k) {
@@ -241,7 +242,8 @@ TEST_CASE("own state: a command beyond tau_max acts as tau_max", "[own_state]") 
   // The unclamped command would have gone visibly further (surge by ~0.4 m/s).
   OwnModel loose = m;
   loose.tau_max = Vector3d::Constant(1e6);
-  const State unclamped = Predicted(With(loose, {{0.0, {100.0, -50.0, 10.0}}}), 0.0, 0.0, nu0, 0.05);
+  const State unclamped =
+      Predicted(With(loose, {{0.0, {100.0, -50.0, 10.0}}}), 0.0, 0.0, nu0, 0.05);
   CHECK(unclamped.nu[0] - s.nu[0] > 0.1);
 }
 
@@ -271,8 +273,8 @@ TEST_CASE("own state: quadratic damping against a fine integration", "[own_state
   // is off by 0.10 m/s, 0.03 m/s, 0.23 rad/s (checked below).
   Vector3d bound;
   for (int k = 0; k < 3; ++k) {
-    bound[k] = m.damping_quadratic[k] / m.mass_diag[k] * ref.max_abs_nu_dot[k] * ref.max_abs_nu[k] *
-               h * T;
+    bound[k] =
+        m.damping_quadratic[k] / m.mass_diag[k] * ref.max_abs_nu_dot[k] * ref.max_abs_nu[k] * h * T;
     INFO("axis " << k << ": predicted " << s.nu[k] << ", fine " << ref.x.nu[k] << ", bound "
                  << bound[k]);
     CHECK(std::abs(s.nu[k] - ref.x.nu[k]) <= bound[k]);
@@ -309,7 +311,8 @@ TEST_CASE("own state: Withhold zeroes the last command", "[own_state]") {
   // Withhold on an empty history does nothing (no crash, still zero thrust).
   OwnStatePredictor empty(m);
   empty.Withhold();
-  CheckClose(Predicted(empty, 0.0, 0.5, nu0, 0.03), ClosedForm(m, 0.5, nu0, Vector3d::Zero(), 0.03));
+  CheckClose(Predicted(empty, 0.0, 0.5, nu0, 0.03),
+             ClosedForm(m, 0.5, nu0, Vector3d::Zero(), 0.03));
 }
 
 TEST_CASE("own state: Reset forgets every command", "[own_state]") {
@@ -324,8 +327,7 @@ TEST_CASE("own state: Reset forgets every command", "[own_state]") {
   // 1.0–1.09 s been kept, the one at 0.5 s would have replaced the newest and
   // 0.45 s would lie before the oldest: zero thrust throughout.)
   p.Record(0.5, b);
-  CheckClose(Predicted(p, 0.45, 0.0, nu0, 0.55),
-             Integrate(m, {{0.5, b}}, 0.45, 0.0, nu0, 0.55).x);
+  CheckClose(Predicted(p, 0.45, 0.0, nu0, 0.55), Integrate(m, {{0.5, b}}, 0.45, 0.0, nu0, 0.55).x);
   CheckClose(Predicted(p, 0.5, 0.0, nu0, 0.55), ClosedForm(m, 0.0, nu0, b, 0.05));
 }
 
@@ -384,8 +386,7 @@ TEST_CASE("own state: a non-finite command counts as zero thrust", "[own_state]"
 
 // As the plant (VehicleModel::Saturate, bluerov2 Sanitized): only the
 // non-finite entries are zeroed, the others applied.
-TEST_CASE("own state: only the non-finite entries of a command count as zero",
-          "[own_state]") {
+TEST_CASE("own state: only the non-finite entries of a command count as zero", "[own_state]") {
   const OwnModel m;
   const Vector3d nu0(0.3, 0.1, 0.2);
   const OwnStatePredictor p = With(m, {{0.0, {kNaN, 10.0, 2.0}}});
@@ -538,8 +539,7 @@ TEST_CASE("own state: a prediction from before the kept history", "[own_state]")
 // history has wrapped: the oldest kept one (it stands in for the forgotten
 // ones, all of which were sent), not zero thrust (which holds only before
 // the first record of all).
-TEST_CASE("own state: before the kept history the oldest kept command is in force",
-          "[own_state]") {
+TEST_CASE("own state: before the kept history the oldest kept command is in force", "[own_state]") {
   const OwnModel m;
   constexpr int kN = OwnStatePredictor::kHistory + 44;
   Commands cmds;

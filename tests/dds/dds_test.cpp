@@ -18,7 +18,6 @@
 
 #include <array>
 #include <atomic>
-#include <map>
 #include <bit>
 #include <catch2/catch.hpp>
 #include <chrono>
@@ -27,6 +26,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <set>
 #include <string>
 #include <string_view>
@@ -173,7 +173,8 @@ void FillMeasurement(Gen& g, shoal_Measurement& m) {
   shoal_Obstacle* ob = dds::ReserveSequence(m.obstacles, shoal_MAX_OBSTACLES);
   REQUIRE(ob != nullptr);
   m.obstacles._length = shoal_MAX_OBSTACLES;
-  for (int k = 0; k < shoal_MAX_OBSTACLES; ++k) ob[k] = {g.D(), g.D(), g.D(), g.D(), g.D(), k % 2 == 0};
+  for (int k = 0; k < shoal_MAX_OBSTACLES; ++k)
+    ob[k] = {g.D(), g.D(), g.D(), g.D(), g.D(), k % 2 == 0};
   m.passage = {true, g.D(), g.D(), g.D(), g.D(), g.D()};
   m.has_fix = true;
   m.fix = {g.D(), g.D(), g.D()};
@@ -307,7 +308,8 @@ void CheckDomainMeasurement(const shoal::Measurement& a, const shoal::Measuremen
   CHECK_SAME(a.depth, b.depth);
   CHECK_SAME(a.depth_rate, b.depth_rate);
   REQUIRE(a.n_lost == b.n_lost);
-  for (std::size_t k = 0; k < static_cast<std::size_t>(a.n_lost); ++k) CHECK(a.lost[k] == b.lost[k]);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(a.n_lost); ++k)
+    CHECK(a.lost[k] == b.lost[k]);
   REQUIRE(a.n_neighbours == b.n_neighbours);
   for (std::size_t k = 0; k < static_cast<std::size_t>(a.n_neighbours); ++k) {
     const auto& x = a.neighbours[k];
@@ -413,8 +415,8 @@ TEST_CASE("GroundTruth round trip preserves every field", "[roundtrip]") {
   REQUIRE(v != nullptr);
   in->vehicles._length = shoal_MAX_VEHICLES;
   for (int k = 0; k < shoal_MAX_VEHICLES; ++k) {
-    v[k] = {g.I(), g.D(), g.D(), g.D(), g.D(), g.D(), g.D(), g.D(), g.D(), g.D(),
-            g.D(), g.D(), g.D(), g.D(), g.D()};
+    v[k] = {g.I(), g.D(), g.D(), g.D(), g.D(), g.D(), g.D(), g.D(),
+            g.D(), g.D(), g.D(), g.D(), g.D(), g.D(), g.D()};
   }
   dds::Sample<shoal_GroundTruth> out;
   RoundTrip<shoal_GroundTruth>(153, *in, out);
@@ -676,7 +678,7 @@ TEST_CASE("DroneSenders names the drone partition a sample's writer publishes in
     }
   }
   REQUIRE(sender_of.size() == 4);
-  CHECK(sender_of[1] == 2);   // drone/2
+  CHECK(sender_of[1] == 2);                                     // drone/2
   CHECK(sender_of[2] == dds::DroneSenders::kNoDronePartition);  // the default partition
   CHECK(sender_of[3] == dds::DroneSenders::kNoDronePartition);  // two: no single sender
   CHECK(sender_of[4] == dds::DroneSenders::kNoDronePartition);  // not a drone partition
@@ -962,8 +964,7 @@ TEST_CASE("QoS profiles set what qos.hpp documents", "[qos]") {
   CHECK(lease_of(dds::MakeQos(dds::Profile::kLockstepStream, {DDS_MSECS(200), 16})) ==
         DDS_MSECS(200));
   CHECK(lease_of(dds::RunControlQos()) == DDS_MSECS(500));
-  CHECK(lease_of(dds::MakeQos(dds::Profile::kRunControl, {DDS_MSECS(300), 16})) ==
-        DDS_MSECS(300));
+  CHECK(lease_of(dds::MakeQos(dds::Profile::kRunControl, {DDS_MSECS(300), 16})) == DDS_MSECS(300));
 
   CHECK(reliability(dds::CommandQos()) == DDS_RELIABILITY_RELIABLE);
 

@@ -53,9 +53,11 @@ TEST_CASE("CheckMeasurement: a plausible sample passes, every bad field is named
   };
   const Case cases[] = {
       {"own heading NaN", [](shoal::Measurement& m) { m.psi = kNaN; }, dds::Reject::kNonFinite},
-      {"own stamp inf", [](shoal::Measurement& m) { m.own_stamp_s = kInf; }, dds::Reject::kNonFinite},
+      {"own stamp inf", [](shoal::Measurement& m) { m.own_stamp_s = kInf; },
+       dds::Reject::kNonFinite},
       {"surge 1000 m/s", [](shoal::Measurement& m) { m.nu[0] = 1e3; }, dds::Reject::kOutOfRange},
-      {"yaw rate 500 rad/s", [](shoal::Measurement& m) { m.nu[2] = -500.0; }, dds::Reject::kOutOfRange},
+      {"yaw rate 500 rad/s", [](shoal::Measurement& m) { m.nu[2] = -500.0; },
+       dds::Reject::kOutOfRange},
       {"neighbour position NaN", [](shoal::Measurement& m) { m.neighbours[0].p_ij_b.x() = kNaN; },
        dds::Reject::kNonFinite},
       {"neighbour 1e7 m away", [](shoal::Measurement& m) { m.neighbours[0].p_ij_b.y() = 1e7; },
@@ -97,7 +99,7 @@ TEST_CASE("CheckCommand, CheckAcoustic, CheckTelemetry", "[rejects]") {
   c.step = 10;
   c.tau_x = 100.0;  // beyond tau_max: saturated by the plant, not rejected
   CHECK_FALSE(dds::CheckCommand(c, 10).has_value());
-  CHECK_FALSE(dds::CheckCommand(c, 11).has_value());  // late: the plant counts it late
+  CHECK_FALSE(dds::CheckCommand(c, 11).has_value());           // late: the plant counts it late
   CHECK(dds::CheckCommand(c, 9) == dds::Reject::kOutOfRange);  // from the future
   c.tau_n = kNaN;
   CHECK(dds::CheckCommand(c, 10) == dds::Reject::kNonFinite);

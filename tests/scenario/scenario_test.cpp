@@ -569,7 +569,6 @@ TEST_CASE("every vehicle reaches the reference through the sensing graph", "[sce
   CHECK_THAT(relay, Contains("reference.waypoints: needs at least 2 waypoints"));
 }
 
-
 TEST_CASE("channel and onboard sections: read, and bad values named", "[scenario][channel]") {
   const Scenario s = ParseScenario(
       kBase +
@@ -622,9 +621,9 @@ namespace {
 // The paper's graph: 1 leads, 2 and 3 sense the leader and each other (4
 // lines: text appended to it starts on line 5).
 const std::string kPaper =
-    "name: paper\n"                                                        // 1
-    "vehicles: [{id: 1, leader: true}, {id: 2}, {id: 3}]\n"                // 2
-    "graph: {reference: [1], senses: {2: [1, 3], 3: [1, 2]}}\n"            // 3
+    "name: paper\n"                                                                     // 1
+    "vehicles: [{id: 1, leader: true}, {id: 2}, {id: 3}]\n"                             // 2
+    "graph: {reference: [1], senses: {2: [1, 3], 3: [1, 2]}}\n"                         // 3
     "reference: {waypoints: [[0, 6], [0, 12]], speed_mps: 0.3, corner_radius_m: 1}\n";  // 4
 
 }  // namespace
@@ -658,10 +657,10 @@ TEST_CASE("faults section: read, and the defaults without it", "[scenario][fault
   CHECK(e.faults.rearm);
 
   // The ends of the ranges are allowed.
-  CHECK_NOTHROW(ParseScenario(kPaper + "faults: {stale_after_periods: 1, rearm_fresh_s: 0}\n",
-                              kOrigin));
-  CHECK_NOTHROW(ParseScenario(
-      kPaper + "faults: {stale_after_periods: 1000, rearm_fresh_s: 60}\n", kOrigin));
+  CHECK_NOTHROW(
+      ParseScenario(kPaper + "faults: {stale_after_periods: 1, rearm_fresh_s: 0}\n", kOrigin));
+  CHECK_NOTHROW(
+      ParseScenario(kPaper + "faults: {stale_after_periods: 1000, rearm_fresh_s: 60}\n", kOrigin));
 }
 
 TEST_CASE("faults section: bad values are named with their line", "[scenario][faults]") {
@@ -770,8 +769,7 @@ TEST_CASE("SinglePointsOfFailure: the vehicles whose loss alone cuts others off"
   CHECK(p[0].lost == 1);
   CHECK(p[0].cut_off == std::vector<int>{2, 3});
   // A successor removes it.
-  CHECK(SinglePointsOfFailure(
-            ParseScenario(kPaper + "faults: {leader_successors: [2]}\n", kOrigin))
+  CHECK(SinglePointsOfFailure(ParseScenario(kPaper + "faults: {leader_successors: [2]}\n", kOrigin))
             .empty());
 
   // A chain 1 <- 2 <- 3 <- 4 with successor 2: losing 1 is covered, losing
@@ -791,7 +789,6 @@ TEST_CASE("SinglePointsOfFailure: the vehicles whose loss alone cuts others off"
   CHECK(c[1].cut_off == std::vector<int>{4});
 }
 
-
 // ---- Formation shapes, shape changes, moving obstacles, repulsion ----
 
 namespace {
@@ -799,13 +796,13 @@ namespace {
 // Three vehicles without offsets, the first leg pointing east (7 lines:
 // text appended to it starts on line 8).
 const std::string kShapeHead =
-    "name: shapes\n"                                                   // 1
-    "vehicles:\n"                                                      // 2
-    "  - {id: 1, leader: true}\n"                                      // 3
-    "  - {id: 2}\n"                                                    // 4
-    "  - {id: 3}\n"                                                    // 5
-    "graph: {reference: [1], senses: {2: [1], 3: [1, 2]}}\n"           // 6
-    "reference: {waypoints: [[0, 0], [0, 10]]}\n";                     // 7
+    "name: shapes\n"                                          // 1
+    "vehicles:\n"                                             // 2
+    "  - {id: 1, leader: true}\n"                             // 3
+    "  - {id: 2}\n"                                           // 4
+    "  - {id: 3}\n"                                           // 5
+    "graph: {reference: [1], senses: {2: [1], 3: [1, 2]}}\n"  // 6
+    "reference: {waypoints: [[0, 0], [0, 10]]}\n";            // 7
 
 /// Smallest distance between two of the offsets (m).
 double MinPairDistance(const std::vector<Vector2d>& p) {
@@ -880,8 +877,8 @@ TEST_CASE("formation.shape: heading_deg overrides the first leg; v is the wedge"
   CHECK(north.vehicles[0].offset.isApprox(Vector2d(0, 0)));
   CHECK(north.vehicles[1].offset.isApprox(Vector2d(-5, 0)));
   CHECK(north.vehicles[2].offset.isApprox(Vector2d(-10, 0)));
-  const Scenario east = ParseScenario(
-      kShapeHead + "formation: {shape: {kind: column, spacing: 5}}\n", kOrigin);
+  const Scenario east =
+      ParseScenario(kShapeHead + "formation: {shape: {kind: column, spacing: 5}}\n", kOrigin);
   CHECK(east.vehicles[1].offset.x() == Approx(0.0).margin(1e-12));
   CHECK(east.vehicles[1].offset.y() == Approx(-5.0));  // behind an east heading is west
   const Scenario sw = ParseScenario(
@@ -898,7 +895,7 @@ TEST_CASE("formation.shape: heading_deg overrides the first leg; v is the wedge"
   CHECK(v.formation_shape.shape.wedge_angle_deg == 60.0);
   CHECK(OffsetsOf(v) == OffsetsOf(wedge));
   // 60° V heading east: rank-1 slots 6 m back along the arms at ±30°.
-  CHECK(v.vehicles[1].offset.x() == Approx(-6 * 0.5));          // starboard arm: south
+  CHECK(v.vehicles[1].offset.x() == Approx(-6 * 0.5));  // starboard arm: south
   CHECK(v.vehicles[1].offset.y() == Approx(-6 * std::sqrt(0.75)));
   CHECK(v.vehicles[2].offset.x() == Approx(6 * 0.5));
   CHECK(v.vehicles[2].offset.y() == Approx(-6 * std::sqrt(0.75)));
@@ -910,8 +907,8 @@ TEST_CASE("formation.shape: bad values are named with their field path", "[scena
        "expected one of line_abreast | column | wedge | diamond | circle | grid | v, got 'arrow'"},
       {kShapeHead + "formation: {shape: {spacing: 4}}\n", 8, "formation.shape.kind",
        "required key 'kind' is missing"},
-      {kShapeHead + "formation:\n  shape: {kind: grid, spacing: 0}\n", 9,
-       "formation.shape.spacing", "must be > 0, got 0"},
+      {kShapeHead + "formation:\n  shape: {kind: grid, spacing: 0}\n", 9, "formation.shape.spacing",
+       "must be > 0, got 0"},
       {kShapeHead + "formation:\n  shape: {kind: grid, spacing: -2}\n", 9,
        "formation.shape.spacing", "must be > 0, got -2"},
       {kShapeHead + "formation:\n  shape: {kind: wedge, angle_deg: 0}\n", 9,
@@ -924,10 +921,10 @@ TEST_CASE("formation.shape: bad values are named with their field path", "[scena
        "unknown key 'rows'"},
   });
   // The open ends of the angle are just inside.
-  CHECK_NOTHROW(ParseScenario(kShapeHead + "formation: {shape: {kind: v, angle_deg: 179.9}}\n",
-                              kOrigin));
-  CHECK_NOTHROW(ParseScenario(kShapeHead + "formation: {shape: {kind: v, angle_deg: 0.1}}\n",
-                              kOrigin));
+  CHECK_NOTHROW(
+      ParseScenario(kShapeHead + "formation: {shape: {kind: v, angle_deg: 179.9}}\n", kOrigin));
+  CHECK_NOTHROW(
+      ParseScenario(kShapeHead + "formation: {shape: {kind: v, angle_deg: 0.1}}\n", kOrigin));
 }
 
 TEST_CASE("formation.shape and a vehicle's own offset exclude each other", "[scenario][shapes]") {
@@ -945,8 +942,7 @@ TEST_CASE("formation.shape and a vehicle's own offset exclude each other", "[sce
   });
 }
 
-TEST_CASE("formation.changes: a schedule with the optimal slot assignment",
-          "[scenario][shapes]") {
+TEST_CASE("formation.changes: a schedule with the optimal slot assignment", "[scenario][shapes]") {
   // A line abreast across north (5 m) changes into a column heading east
   // (5 m). Line: 1 at (0, 0), 2 at (0, 5), 3 at (0, −5). Column slots:
   // c0 (0, 0), c1 (0, −5), c2 (0, −10). Of the 6 assignments the sums of
@@ -984,14 +980,14 @@ TEST_CASE("formation.changes: a schedule with the optimal slot assignment",
   CHECK(s.schedule.Offset(2, 35.0).isApprox(Vector2d(0, -7.5)));
   CHECK(s.schedule.Offset(2, 50.0).isApprox(Vector2d(0, -10)));
   // The default duration is 20 s; a change after another is assigned from its end.
-  const Scenario two = ParseScenario(
-      kShapeHead +
-          "formation:\n"
-          "  shape: {kind: line_abreast, spacing: 5, heading_deg: 0}\n"
-          "  changes:\n"
-          "    - {at_s: 10, shape: {kind: column, spacing: 5, heading_deg: 90}}\n"
-          "    - {at_s: 30, duration_s: 0, shape: {kind: circle, spacing: 5}}\n",
-      kOrigin);
+  const Scenario two =
+      ParseScenario(kShapeHead +
+                        "formation:\n"
+                        "  shape: {kind: line_abreast, spacing: 5, heading_deg: 0}\n"
+                        "  changes:\n"
+                        "    - {at_s: 10, shape: {kind: column, spacing: 5, heading_deg: 90}}\n"
+                        "    - {at_s: 30, duration_s: 0, shape: {kind: circle, spacing: 5}}\n",
+                    kOrigin);
   REQUIRE(two.schedule.stages().size() == 2);
   CHECK(two.schedule.stages()[0].duration_s == 20.0);
   CHECK(two.schedule.stages()[1].at_s == 30.0);
@@ -1052,8 +1048,9 @@ TEST_CASE("formation.passage_fit: pairwise or lateral", "[scenario][shapes]") {
         FormationParams::PassageFit::kPairwise);
   CHECK(ParseScenario(kBase + "formation: {passage_fit: pairwise}\n", kOrigin)
             .formation.passage_fit == FormationParams::PassageFit::kPairwise);
-  CHECK(ParseScenario(kBase + "formation: {passage_fit: lateral}\n", kOrigin)
-            .formation.passage_fit == FormationParams::PassageFit::kLateral);
+  CHECK(
+      ParseScenario(kBase + "formation: {passage_fit: lateral}\n", kOrigin).formation.passage_fit ==
+      FormationParams::PassageFit::kLateral);
   // Passed on to the drones.
   const Scenario s = ParseScenario(kBase + "formation: {passage_fit: lateral}\n", kOrigin);
   CHECK(MakeOnboardConfig(s, 1).formation_params.passage_fit ==
@@ -1065,11 +1062,12 @@ TEST_CASE("formation.passage_fit: pairwise or lateral", "[scenario][shapes]") {
 }
 
 TEST_CASE("obstacles[k].velocity: a drifting obstacle, at most 1.5 m/s", "[scenario]") {
-  const Scenario s = ParseScenario(kBase +
-                                       "obstacles:\n"
-                                       "  - {center: [10, 2], radius: 1}\n"
-                                       "  - {center: [20, -4], radius: 0.5, velocity: [0.3, -0.4]}\n",
-                                   kOrigin);
+  const Scenario s =
+      ParseScenario(kBase +
+                        "obstacles:\n"
+                        "  - {center: [10, 2], radius: 1}\n"
+                        "  - {center: [20, -4], radius: 0.5, velocity: [0.3, -0.4]}\n",
+                    kOrigin);
   REQUIRE(s.obstacles.size() == 2);
   CHECK(s.obstacles[0].velocity == Vector2d::Zero());
   CHECK_FALSE(s.obstacles[0].moving());
@@ -1080,8 +1078,8 @@ TEST_CASE("obstacles[k].velocity: a drifting obstacle, at most 1.5 m/s", "[scena
   CHECK(s.obstacles[1].At(10.0).isApprox(Vector2d(23, -8)));
   CHECK(s.obstacles[1].At(-5.0).isApprox(Vector2d(18.5, -2)));
   // 1.5 m/s exactly is allowed.
-  CHECK_NOTHROW(ParseScenario(kBase + "obstacles: [{center: [5, 5], velocity: [0, -1.5]}]\n",
-                              kOrigin));
+  CHECK_NOTHROW(
+      ParseScenario(kBase + "obstacles: [{center: [5, 5], velocity: [0, -1.5]}]\n", kOrigin));
   CheckRejected({
       {kBase + "obstacles:\n  - {center: [1, 1]}\n  - {center: [5, 5], velocity: [-2, 0]}\n", 9,
        "obstacles[1].velocity", "speed 2 m/s exceeds 1.5 m/s"},
@@ -1093,10 +1091,11 @@ TEST_CASE("obstacles[k].velocity: a drifting obstacle, at most 1.5 m/s", "[scena
 }
 
 TEST_CASE("obstacle_repulsion: read, and bad values named", "[scenario]") {
-  const Scenario s = ParseScenario(
-      kBase + "obstacle_repulsion: {enabled: true, clearance: 1.5, band: 2.5, gain: 30, "
-              "damping: 12}\n",
-      kOrigin);
+  const Scenario s =
+      ParseScenario(kBase +
+                        "obstacle_repulsion: {enabled: true, clearance: 1.5, band: 2.5, gain: 30, "
+                        "damping: 12}\n",
+                    kOrigin);
   CHECK(s.obstacle_repulsion.enabled);
   CHECK(s.obstacle_repulsion.clearance == 1.5);
   CHECK(s.obstacle_repulsion.band == 2.5);
@@ -1110,8 +1109,8 @@ TEST_CASE("obstacle_repulsion: read, and bad values named", "[scenario]") {
   CHECK_FALSE(d.obstacle_repulsion.enabled);
   CHECK(d.obstacle_repulsion.band == ObstacleRepulsionParams{}.band);
   // A zero clearance and zero gains are allowed.
-  CHECK_NOTHROW(ParseScenario(
-      kBase + "obstacle_repulsion: {clearance: 0, gain: 0, damping: 0}\n", kOrigin));
+  CHECK_NOTHROW(
+      ParseScenario(kBase + "obstacle_repulsion: {clearance: 0, gain: 0, damping: 0}\n", kOrigin));
   CheckRejected({
       {kBase + "obstacle_repulsion: {clearance: -1}\n", 7, "obstacle_repulsion.clearance",
        "must be >= 0, got -1"},
@@ -1211,19 +1210,25 @@ namespace {
 /// offset and the reference; `tail` starts on line 8.
 std::string Six(const std::string& v1, const std::string& v2_offset, const std::string& ref,
                 const std::string& tail = "") {
-  return "name: t\n"                                                 // 1
-         "model: bluerov2-heavy-6dof\n"                              // 2
-         "vehicles:\n"                                               // 3
-         "  - {id: 1, leader: true" + v1 + "}\n"                     // 4
-         "  - {id: 2, offset: " + v2_offset + "}\n"                  // 5
-         "graph: {reference: [1], senses: {2: [1]}}\n"               // 6
-         "reference: {waypoints: [[0, 0], [10, 0]]" + ref + "}\n"    // 7
+  return "name: t\n"                     // 1
+         "model: bluerov2-heavy-6dof\n"  // 2
+         "vehicles:\n"                   // 3
+         "  - {id: 1, leader: true" +
+         v1 +
+         "}\n"  // 4
+         "  - {id: 2, offset: " +
+         v2_offset +
+         "}\n"                                          // 5
+         "graph: {reference: [1], senses: {2: [1]}}\n"  // 6
+         "reference: {waypoints: [[0, 0], [10, 0]]" +
+         ref + "}\n"  // 7
          + tail;
 }
 
 }  // namespace
 
-TEST_CASE("model bluerov2-heavy-6dof is accepted; an unknown model lists both", "[scenario][6dof]") {
+TEST_CASE("model bluerov2-heavy-6dof is accepted; an unknown model lists both",
+          "[scenario][6dof]") {
   const Scenario s = ParseScenario(kBase + "model: bluerov2-heavy-6dof\n", kOrigin);
   CHECK(s.model == "bluerov2-heavy-6dof");
   CHECK(s.six_dof());
@@ -1234,7 +1239,8 @@ TEST_CASE("model bluerov2-heavy-6dof is accepted; an unknown model lists both", 
   });
 }
 
-TEST_CASE("6-DOF: offset [x, y, z] sets the depth offset; initial_depth is read", "[scenario][6dof]") {
+TEST_CASE("6-DOF: offset [x, y, z] sets the depth offset; initial_depth is read",
+          "[scenario][6dof]") {
   const Scenario s =
       ParseScenario(Six(", initial_depth: 2.5", "[0, 5, 1.5]", ", depth_m: 3"), kOrigin);
   REQUIRE(s.vehicles.size() == 2);
@@ -1263,7 +1269,8 @@ TEST_CASE("3-DOF model: any depth is rejected, naming the field and the 6-DOF mo
           "[scenario][6dof]") {
   const std::string need = "a depth needs model bluerov2-heavy-6dof";
   CheckRejected({
-      {"name: t\nvehicles:\n  - {id: 1, leader: true, initial_depth: 2}\n  - {id: 2, offset: [0, 5]}\n"
+      {"name: t\nvehicles:\n  - {id: 1, leader: true, initial_depth: 2}\n  - {id: 2, offset: [0, "
+       "5]}\n"
        "graph: {reference: [1], senses: {2: [1]}}\nreference: {waypoints: [[0, 0], [10, 0]]}\n",
        3, "vehicles[0].initial_depth", need},
       {"name: t\nvehicles:\n  - {id: 1, leader: true}\n  - {id: 2, offset: [0, 5, 1]}\n"
@@ -1277,10 +1284,12 @@ TEST_CASE("3-DOF model: any depth is rejected, naming the field and the 6-DOF mo
        9, "reference.depth_changes[0]", "a depth change needs model bluerov2-heavy-6dof"},
   });
   // Zeros are the 3-DOF model's own values.
-  CHECK_NOTHROW(ParseScenario(
-      "name: t\nvehicles:\n  - {id: 1, leader: true, initial_depth: 0}\n  - {id: 2, offset: [0, 5, 0]}\n"
-      "graph: {reference: [1], senses: {2: [1]}}\nreference: {waypoints: [[0, 0], [10, 0]], depth_m: 0}\n",
-      kOrigin));
+  CHECK_NOTHROW(
+      ParseScenario("name: t\nvehicles:\n  - {id: 1, leader: true, initial_depth: 0}\n  - {id: 2, "
+                    "offset: [0, 5, 0]}\n"
+                    "graph: {reference: [1], senses: {2: [1]}}\nreference: {waypoints: [[0, 0], "
+                    "[10, 0]], depth_m: 0}\n",
+                    kOrigin));
 }
 
 TEST_CASE("6-DOF: depths lie in [0, 100] m, depth offsets in [-100, 100] m", "[scenario][6dof]") {
@@ -1301,15 +1310,15 @@ TEST_CASE("6-DOF: depths lie in [0, 100] m, depth offsets in [-100, 100] m", "[s
 }
 
 TEST_CASE("6-DOF: depth changes are read, in order, within the run", "[scenario][6dof]") {
-  const Scenario s = ParseScenario(
-      Six("", "[0, 5]",
-          ", depth_m: 3, depth_changes: [{at_s: 80, to_m: 8, duration_s: 40}, {at_s: 120, to_m: 5}]"),
-      kOrigin);
+  const Scenario s = ParseScenario(Six("", "[0, 5]",
+                                       ", depth_m: 3, depth_changes: [{at_s: 80, to_m: 8, "
+                                       "duration_s: 40}, {at_s: 120, to_m: 5}]"),
+                                   kOrigin);
   REQUIRE(s.reference.depth.changes.size() == 2);
   CHECK(s.reference.depth.changes[0].at_s == 80.0);
   CHECK(s.reference.depth.changes[0].to_m == 8.0);
   CHECK(s.reference.depth.changes[0].duration_s == 40.0);
-  CHECK(s.reference.depth.changes[1].at_s == 120.0);  // right where the first one ends
+  CHECK(s.reference.depth.changes[1].at_s == 120.0);       // right where the first one ends
   CHECK(s.reference.depth.changes[1].duration_s == 30.0);  // the default
   double z = 0, zr = 0;
   s.reference.depth.At(100.0, z, zr);  // halfway through the first change
@@ -1318,7 +1327,8 @@ TEST_CASE("6-DOF: depth changes are read, in order, within the run", "[scenario]
   CheckRejected({
       // Overlapping: the second starts before the first is over (80 + 40 = 120).
       {Six("", "[0, 5]",
-           ", depth_m: 3, depth_changes: [{at_s: 80, to_m: 8, duration_s: 40}, {at_s: 100, to_m: 5}]"),
+           ", depth_m: 3, depth_changes: [{at_s: 80, to_m: 8, duration_s: 40}, {at_s: 100, to_m: "
+           "5}]"),
        7, "reference.depth_changes[1].at_s", "must be in [120, 220], got 100"},
       // After the run (duration_s 220 by default).
       {Six("", "[0, 5]", ", depth_changes: [{at_s: 230, to_m: 5}]"), 7,
@@ -1343,7 +1353,8 @@ TEST_CASE("6-DOF: a depth offset that puts a vehicle above the surface is reject
        "puts the vehicle above the surface (reference depth 3 m + offset -4 m)"},
       // The shallowest depth of the whole profile counts.
       {Six("", "[0, 5, -2.5]", ", depth_m: 3, depth_changes: [{at_s: 10, to_m: 2}]"), 5,
-       "vehicles[1].offset[2]", "puts the vehicle above the surface (reference depth 2 m + offset -2.5 m)"},
+       "vehicles[1].offset[2]",
+       "puts the vehicle above the surface (reference depth 2 m + offset -2.5 m)"},
       // The default reference depth is the surface: any negative offset.
       {Six("", "[0, 5, -0.1]", ""), 5, "vehicles[1].offset[2]", "above the surface"},
   });
@@ -1387,7 +1398,8 @@ TEST_CASE("attitude needs the 6-DOF model; vehicle describes only the 3-DOF mode
 TEST_CASE("controller.heave_q: read, passed to the heave law, non-positive rejected",
           "[scenario][6dof]") {
   CHECK(ParseScenario(Six("", "[0, 5]", ""), kOrigin).controller.heave_q == Vector2d(25, 1));
-  const Scenario s = ParseScenario(Six("", "[0, 5]", "", "controller: {heave_q: [16, 2]}\n"), kOrigin);
+  const Scenario s =
+      ParseScenario(Six("", "[0, 5]", "", "controller: {heave_q: [16, 2]}\n"), kOrigin);
   CHECK(s.controller.heave_q == Vector2d(16, 2));
   const OnboardConfig c = MakeOnboardConfig(s, 1);
   CHECK(c.heave.enabled);
@@ -1440,7 +1452,8 @@ TEST_CASE("shipped scenario bluerov2-depth: three 6-DOF vehicles, two depth chan
 
 namespace shoal {
 
-TEST_CASE("MakeOnboardConfig gives the own-state prediction the vehicle's model", "[scenario][own_state]") {
+TEST_CASE("MakeOnboardConfig gives the own-state prediction the vehicle's model",
+          "[scenario][own_state]") {
   const Scenario s = ParseScenario(kPaper + "onboard: {own_state_prediction: none}\n", kOrigin);
   const OnboardConfig c = MakeOnboardConfig(s, 2);
   CHECK_FALSE(c.predict_own_state);

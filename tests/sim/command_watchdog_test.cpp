@@ -1,9 +1,9 @@
 // What the plant does about a drone whose command did not come
 // (sim/command_watchdog.hpp): lockstep loses a drone after its misses in a
 // row, realtime zeroes its thrust after a silence and never loses it.
-#include <catch2/catch.hpp>
-
 #include "sim/command_watchdog.hpp"
+
+#include <catch2/catch.hpp>
 
 using namespace shoal;
 
@@ -51,7 +51,7 @@ TEST_CASE("watchdog, realtime: zero thrust once silent for the time-out, never l
     CHECK(o.miss);
     CHECK_FALSE(o.first_miss);  // realtime does not wait, nothing to tell per miss
     CHECK_FALSE(o.zero_thrust);
-    CHECK_FALSE(o.lost);        // past lost_after_misses, and still not lost
+    CHECK_FALSE(o.lost);  // past lost_after_misses, and still not lost
   }
   CommandWatchdog::Outcome o = w.EndOfStep(false);
   CHECK(o.zero_thrust);
@@ -69,8 +69,7 @@ TEST_CASE("watchdog, realtime: zero thrust once silent for the time-out, never l
   CHECK_FALSE(w.EndOfStep(true).answers_again);  // said once
 }
 
-TEST_CASE("watchdog, realtime: the first five time-outs are told, then every 100th",
-          "[watchdog]") {
+TEST_CASE("watchdog, realtime: the first five time-outs are told, then every 100th", "[watchdog]") {
   CommandWatchdog w({true, 0.1, 0.1, 3});  // every miss after an answer times out
   int told = 0;
   for (int n = 1; n <= 200; ++n) {

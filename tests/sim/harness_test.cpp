@@ -1,16 +1,16 @@
 // The paper's results, reproduced by the in-process closed loop on the
 // shipped scenarios (deploy/scenarios). Tolerances are explained at each
 // assertion; the table of docs/paper.md lists the measured values.
-#include <catch2/catch.hpp>
+#include "sim/harness.hpp"
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
-#include <tuple>
 #include <map>
+#include <tuple>
 #include <vector>
 
 #include "scenario/scenario.hpp"
-#include "sim/harness.hpp"
 
 using namespace shoal;
 
@@ -58,7 +58,8 @@ double MaxPairError(const Trace& tr, size_t k, double desired) {
   double m = 0;
   const auto& p = tr.p[k];
   for (size_t a = 0; a < p.size(); ++a)
-    for (size_t b = a + 1; b < p.size(); ++b) m = std::max(m, std::abs((p[a] - p[b]).norm() - desired));
+    for (size_t b = a + 1; b < p.size(); ++b)
+      m = std::max(m, std::abs((p[a] - p[b]).norm() - desired));
   return m;
 }
 
@@ -93,8 +94,9 @@ TEST_CASE("paper formation: pairwise distances converge to 10 m and hold", "[har
   CHECK(sum["collisions"].get<int>() == 0);
 }
 
-TEST_CASE("complete mission: passage at h - delta, recovery, obstacle clearance, bounded adaptation",
-          "[harness][paper]") {
+TEST_CASE(
+    "complete mission: passage at h - delta, recovery, obstacle clearance, bounded adaptation",
+    "[harness][paper]") {
   const Scenario sc = Load("paper-complete");
   nlohmann::json sum;
   const Trace tr = Record(sc, &sum);
@@ -147,7 +149,8 @@ TEST_CASE("paper narrow area (Figure 6): 6 m inside, 10 m before and after", "[h
   CHECK(sum["passage_pair_distance_m"]["max"].get<double>() < 6.5);
   CHECK(sum["min_wall_distance_m"].get<double>() > 0.5);
   // Converged before the shrink begins (about 52 s) ...
-  for (size_t k = StepAt(tr, 40.0); k < StepAt(tr, 50.0); ++k) REQUIRE(MaxPairError(tr, k, 10.0) < 0.5);
+  for (size_t k = StepAt(tr, 40.0); k < StepAt(tr, 50.0); ++k)
+    REQUIRE(MaxPairError(tr, k, 10.0) < 0.5);
   // ... and recovered by 210 s (it restores once the full-size formation's
   // tail is past the exit, at 201 s, and has converged at 206.4 s).
   for (size_t k = StepAt(tr, 210.0); k < tr.t.size(); ++k) REQUIRE(MaxPairError(tr, k, 10.0) < 0.5);
@@ -255,8 +258,8 @@ TEST_CASE("own-state delay: the yaw limit cycle is caught, the compensation remo
     const nlohmann::json& s = r.summary;
     REQUIRE(s["unstable"].is_object());
     CHECK_THAT(s["unstable"]["reason"].get<std::string>(), Catch::Contains("yaw loop unstable"));
-    CHECK(s["diverged"].is_null());                  // nothing blows up ...
-    CHECK(s["converged_time_s"].is_number());        // ... the pair distances converge ...
+    CHECK(s["diverged"].is_null());                          // nothing blows up ...
+    CHECK(s["converged_time_s"].is_number());                // ... the pair distances converge ...
     CHECK(s["heading_error_rms_deg"].get<double>() > 20.0);  // ... the heading does not
     CHECK(s["saturated_fraction_max"].get<double>() > 0.5);
   }
@@ -284,10 +287,10 @@ TEST_CASE("own-state delay: the yaw limit cycle is caught, the compensation remo
 }
 
 TEST_CASE("no shipped scenario is flagged: a clean run is never unstable", "[harness][own_state]") {
-  for (const char* name : {"paper-formation", "paper-formation-ca", "paper-obstacle",
-                           "paper-obstacle-no-detour", "paper-narrow-area", "paper-complete",
-                           "crossing", "crossing-no-ca", "crossing-5", "crossing-10", "wedge-10",
-                           "bluerov2-depth"}) {
+  for (const char* name :
+       {"paper-formation", "paper-formation-ca", "paper-obstacle", "paper-obstacle-no-detour",
+        "paper-narrow-area", "paper-complete", "crossing", "crossing-no-ca", "crossing-5",
+        "crossing-10", "wedge-10", "bluerov2-depth"}) {
     INFO(name);
     nlohmann::json s;
     Record(Load(name), &s);
@@ -318,7 +321,8 @@ TEST_CASE("the in-process run is deterministic", "[harness]") {
   sc.seed = 2;
   const Trace c = Record(sc);
   bool differs = false;
-  for (size_t i = 0; i < c.p.back().size(); ++i) differs = differs || c.p.back()[i] != a.p.back()[i];
+  for (size_t i = 0; i < c.p.back().size(); ++i)
+    differs = differs || c.p.back()[i] != a.p.back()[i];
   CHECK(differs);
 }
 
@@ -332,7 +336,8 @@ TEST_CASE("a run that blows up ends early, says so, and writes no NaN", "[harnes
   const HarnessResult r = RunHarness(sc, {});
   const nlohmann::json& s = r.summary;
   REQUIRE(s["diverged"].is_object());
-  CHECK_THAT(s["diverged"]["reason"].get<std::string>(), Catch::Contains("off its desired distance"));
+  CHECK_THAT(s["diverged"]["reason"].get<std::string>(),
+             Catch::Contains("off its desired distance"));
   CHECK(s["sim_time_s"].get<double>() < sc.duration_s - 1.0);
   CHECK(s["sim_time_s"].get<double>() == Approx(s["diverged"]["time_s"].get<double>()));
   CHECK(s.dump().find("nan") == std::string::npos);
@@ -340,13 +345,14 @@ TEST_CASE("a run that blows up ends early, says so, and writes no NaN", "[harnes
 
 // ---- telemetry.csv: the 6-DOF columns ----
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 namespace {
 
@@ -368,8 +374,8 @@ std::vector<std::string> ReadLines(const std::string& path) {
 
 /// A fresh directory under the system's temporary directory.
 std::filesystem::path TempDir(const std::string& tag) {
-  const std::filesystem::path d = std::filesystem::temp_directory_path() /
-                                  ("shoal-" + tag + "-" + std::to_string(::getpid()));
+  const std::filesystem::path d =
+      std::filesystem::temp_directory_path() / ("shoal-" + tag + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
@@ -402,8 +408,7 @@ TEST_CASE("telemetry.csv: the header ends with the 6-DOF columns and u_oa, a row
   r.out.tau_z = -8.0;
   r.out.e_z = 0.6;
   r.out.terms.u_oa = Vector3d(-2.5, 1.25, 0.0);
-  const TelemetryRow truth_only =
-      TruthOnlyRow(1235, 12.35, 3, r.truth, Vector3d(1, 2, 3), 6.25);
+  const TelemetryRow truth_only = TruthOnlyRow(1235, 12.35, 3, r.truth, Vector3d(1, 2, 3), 6.25);
   {
     TelemetryWriter wr(path);
     wr.Write(r);
@@ -448,7 +453,8 @@ TEST_CASE("telemetry.csv: the header ends with the 6-DOF columns and u_oa, a row
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("telemetry.csv of a 6-DOF run: z and the heave columns are the loop's", "[telemetry][6dof]") {
+TEST_CASE("telemetry.csv of a 6-DOF run: z and the heave columns are the loop's",
+          "[telemetry][6dof]") {
   Scenario s = Load("bluerov2-depth");
   s.duration_s = 0.5;
   const std::filesystem::path dir = TempDir("harness6");

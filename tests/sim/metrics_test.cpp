@@ -1,13 +1,13 @@
 // Summary metrics on hand-made trajectories with known answers.
-#include <catch2/catch.hpp>
+#include "sim/metrics.hpp"
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "scenario/scenario.hpp"
-#include "sim/metrics.hpp"
 
 using namespace shoal;
 

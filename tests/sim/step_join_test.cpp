@@ -2,11 +2,10 @@
 // arriving is waited for however old the step, a sample pushed out of its
 // writer's history is given up once the stream is past it, a silent or lost
 // drone is given up.
-#include <catch2/catch.hpp>
-
-#include <cstdint>
-
 #include "sim/step_join.hpp"
+
+#include <catch2/catch.hpp>
+#include <cstdint>
 
 using namespace shoal;
 
@@ -53,9 +52,10 @@ TEST_CASE("step join: a replay still arriving is waited for, however old its ste
   CHECK_FALSE(j.ExpectRow(0, 1501, false, t0 + kWait + 1));
 }
 
-TEST_CASE("step join: a sample pushed out of a writer's history is given up once the stream is "
-          "past it by the slack",
-          "[step_join]") {
+TEST_CASE(
+    "step join: a sample pushed out of a writer's history is given up once the stream is "
+    "past it by the slack",
+    "[step_join]") {
   StepJoin j(1, kWait, 50);
   j.Start(0);
   CHECK(j.reorder_slack() == 50);
@@ -71,7 +71,7 @@ TEST_CASE("step join: a sample pushed out of a writer's history is given up once
   CHECK(j.ExpectRow(0, 100, false, 0));  // not sent yet
   // A later truth and a silent plant: given up without the slack.
   CHECK_FALSE(j.ExpectTruth(60, kWait + 1));
-  CHECK(j.ExpectTruth(99, kWait + 1) == true);   // the newest: nothing later came
+  CHECK(j.ExpectTruth(99, kWait + 1) == true);  // the newest: nothing later came
   CHECK(j.ExpectTruth(100, kWait + 1) == true);
 }
 
@@ -98,8 +98,7 @@ TEST_CASE("step join: a lost drone and an unknown index are not waited for", "[s
   CHECK(j.ExpectRow(0, 0, false, 0));
 }
 
-TEST_CASE("step join: a start after a stream was heard does not reset its silence",
-          "[step_join]") {
+TEST_CASE("step join: a start after a stream was heard does not reset its silence", "[step_join]") {
   StepJoin j(1, kWait);
   j.Telemetry(0, 0, 0);
   j.Start(10 * kS);

@@ -1,11 +1,10 @@
 // The run's verdict (sim/verdict.hpp): which outcome, which reason, which
 // machine-readable causes, for every branch of the policy.
-#include <catch2/catch.hpp>
+#include "sim/verdict.hpp"
 
+#include <catch2/catch.hpp>
 #include <string>
 #include <vector>
-
-#include "sim/verdict.hpp"
 
 using namespace shoal;
 
@@ -83,7 +82,7 @@ TEST_CASE("verdict: after a fault, degraded unless the flight failed", "[verdict
   in.lost = {3};
   in.handovers = 1;
   in.leading = 2;
-  in.misses = 40;     // follow from the fault
+  in.misses = 40;  // follow from the fault
   in.failsafes = 2;
   Verdict v = JudgeRun(in);
   CHECK(v.code == 4);
@@ -118,8 +117,9 @@ TEST_CASE("verdict: a recording with holes says so, whatever the result", "[verd
   in.telemetry_gaps = 7;
   const Verdict v = JudgeRun(in);
   CHECK(v.result == "ok");
-  CHECK(v.reason == "completed; recording incomplete: 3 step(s) without truth, 7 row(s) without telemetry "
-                    "(metrics cover what arrived)");
+  CHECK(v.reason ==
+        "completed; recording incomplete: 3 step(s) without truth, 7 row(s) without telemetry "
+        "(metrics cover what arrived)");
 }
 
 TEST_CASE("verdict: a realtime yaw limit cycle on a late loop is the host's", "[verdict]") {

@@ -1,15 +1,15 @@
 // The plant's world: sensors produce only relative, local data; commands are
 // held and saturated; acoustic messages are relayed.
-#include <catch2/catch.hpp>
+#include "sim/world.hpp"
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
 #include <string>
 #include <vector>
 
 #include "scenario/scenario.hpp"
-#include "sim/world.hpp"
 
 using namespace shoal;
 
@@ -123,7 +123,8 @@ TEST_CASE("a lost vehicle out of view is an obstacle to the sonar, not a live hu
   CHECK(adrift == 1);
 }
 
-TEST_CASE("out of the camera's view, a vehicle in sonar range is a hull contact", "[world][avoidance]") {
+TEST_CASE("out of the camera's view, a vehicle in sonar range is a hull contact",
+          "[world][avoidance]") {
   Scenario s = Base();
   s.sensors.camera.fov_deg = 120.0;  // ±60° about the bow; all three face north
   s.sensors.sonar_range_m = 12.0;
@@ -153,15 +154,16 @@ TEST_CASE("more vehicles in view than the bound: the nearest are reported", "[wo
   // 40 drones on a line 2 m apart; the one at the end sees 39.
   std::string yaml = "name: many\nduration_s: 1\nvehicles:\n";
   for (int i = 1; i <= 40; ++i) {
-    yaml += "  - {id: " + std::to_string(i) + (i == 1 ? ", leader: true" : "") +
-            ", initial: [" + std::to_string(-2 * (i - 1)) + ", 0, 0], offset: [" +
-            std::to_string(-2 * (i - 1)) + ", 0]}\n";
+    yaml += "  - {id: " + std::to_string(i) + (i == 1 ? ", leader: true" : "") + ", initial: [" +
+            std::to_string(-2 * (i - 1)) + ", 0, 0], offset: [" + std::to_string(-2 * (i - 1)) +
+            ", 0]}\n";
   }
   yaml += "graph:\n  reference: [1]\n  senses: {";
   // Drone 40, last in the line, senses the leader 78 m ahead: a graph
   // neighbour keeps its place among the 32 however far it is.
   for (int i = 2; i <= 40; ++i)
-    yaml += std::to_string(i) + ": [" + std::to_string(i < 40 ? i - 1 : 1) + "]" + (i < 40 ? ", " : "}\n");
+    yaml += std::to_string(i) + ": [" + std::to_string(i < 40 ? i - 1 : 1) + "]" +
+            (i < 40 ? ", " : "}\n");
   yaml += "reference: {waypoints: [[0, 0], [50, 0]], speed_mps: 0.2}\n";
   yaml += "sensors: {camera: {range_m: 100}}\n";
   World w(ParseScenario(yaml, "many.yaml"));
@@ -289,7 +291,8 @@ disturbance: {paper_eq33: false}
 
 }  // namespace
 
-TEST_CASE("camera delay: an image arrives late, stamped with the time it was taken", "[world][channel]") {
+TEST_CASE("camera delay: an image arrives late, stamped with the time it was taken",
+          "[world][channel]") {
   World w(WithChannel("channel: {camera: {delay_s: 0.12}}\n"));
   Measurement m;
   std::vector<std::pair<double, double>> arrivals;  // (arrival time, stamp)
@@ -299,13 +302,15 @@ TEST_CASE("camera delay: an image arrives late, stamped with the time it was tak
     for (int n = 0; n < m.n_neighbours; ++n) arrivals.emplace_back(m.t_s, m.neighbours[n].stamp_s);
     w.Advance();
   }
-  REQUIRE(arrivals.size() == 18);  // images at 0, 0.05, ..., 0.85 s; those after 0.87 s still on their way
+  REQUIRE(arrivals.size() ==
+          18);  // images at 0, 0.05, ..., 0.85 s; those after 0.87 s still on their way
   for (const auto& [at, stamp] : arrivals) {
     CHECK(at - stamp == Approx(0.12).margin(1e-9));  // 120 ms is exactly 12 steps
   }
 }
 
-TEST_CASE("own-state delay: the drone gets its heading and velocity of delay_s ago", "[world][channel]") {
+TEST_CASE("own-state delay: the drone gets its heading and velocity of delay_s ago",
+          "[world][channel]") {
   World fresh(WithChannel("")), late(WithChannel("channel: {own_state: {delay_s: 0.05}}\n"));
   Measurement a, b;
   std::vector<double> psi_fresh;
@@ -511,11 +516,13 @@ Scenario Alone(const std::string& psi, const std::string& obstacles,
 name: sonar-test
 duration_s: 10
 vehicles:
-  - {id: 1, leader: true, initial: [0, 0, )" + psi + R"(], initial_nu: [0.4, 0.1, 0.05]}
+  - {id: 1, leader: true, initial: [0, 0, )" +
+                           psi + R"(], initial_nu: [0.4, 0.1, 0.05]}
 graph: {reference: [1]}
 reference: {waypoints: [[0, 0], [50, 0]], speed_mps: 0.2}
 disturbance: {paper_eq33: false}
-obstacles: )" + obstacles + "\npassages: " + passages + "\n" + extra,
+obstacles: )" + obstacles +
+                           "\npassages: " + passages + "\n" + extra,
                        "sonar-test.yaml");
 }
 
@@ -531,7 +538,7 @@ TEST_CASE("a moving obstacle is reported where it has drifted, with its relative
   Measurement m;
   w.Measure(0, m);
   const VehicleState& me = w.truth()[0].state;
-  REQUIRE(me.nu.head<2>().norm() > 0.05);  // still moving: v_io_b is not just −v_obstacle
+  REQUIRE(me.nu.head<2>().norm() > 0.05);     // still moving: v_io_b is not just −v_obstacle
   REQUIRE(std::abs(me.eta[2] - 0.3) > 1e-3);  // and it has turned
   const Matrix2d rt = Rot2(me.eta[2]).transpose();
   const Vector2d p_o = c0 + t * v_o;  // (7.85, −2.76)
@@ -601,8 +608,8 @@ TEST_CASE("the passage observation carries the axis heading relative to own head
           "[world][passages]") {
   SECTION("axis north-east, the drone 0.3 rad to starboard of it") {
     const double axis = std::numbers::pi / 4, psi = axis + 0.3;
-    World w(Alone(std::to_string(psi), "[]",
-                  "[{start: [5, 5], end: [15, 15], width: 8, delta: 2}]"));
+    World w(
+        Alone(std::to_string(psi), "[]", "[{start: [5, 5], end: [15, 15], width: 8, delta: 2}]"));
     Measurement m;
     w.Measure(0, m);
     REQUIRE(m.passage.valid);
@@ -731,7 +738,7 @@ TEST_CASE("6-DOF: depth, depth rate and neighbours' dz in the measurement are th
     CHECK(std::abs(DepthRate(me)) > 1e-3);  // really moving vertically
   }
   CHECK(std::abs(w.truth()[0].state.theta) > 1e-6);  // and tilted a little: sθ·u matters
-  const Measurement& m2 = ms[1];  // drone 2 senses 1 and 3
+  const Measurement& m2 = ms[1];                     // drone 2 senses 1 and 3
   REQUIRE(m2.n_neighbours == 2);
   const VehicleState& s2 = w.truth()[1].state;
   for (int k = 0; k < m2.n_neighbours; ++k) {
@@ -817,7 +824,7 @@ TEST_CASE("6-DOF: with no thrust the vehicle sinks slowly (W > B) and stays leve
   CHECK(m.depth_rate > 0.0);
   CHECK(m.depth_rate == Approx(w_end).epsilon(0.02));  // settled (time constant ≈ 1 s)
   CHECK(st.w == Approx(w_end).epsilon(0.02));
-  CHECK(st.z - 5.0 > 0.2);   // about 10 s × 0.026 m/s less the start-up
+  CHECK(st.z - 5.0 > 0.2);  // about 10 s × 0.026 m/s less the start-up
   CHECK(st.z - 5.0 < 0.26);
   CHECK(std::abs(st.phi) < 1e-9);
   CHECK(std::abs(st.theta) < 1e-9);
@@ -893,8 +900,8 @@ TEST_CASE("6-DOF: surge with heave pitches a passive vehicle; the autopilot keep
   for (int k = 0; k < 2000; ++k) {  // 20 s
     passive.Advance();
     held.Advance();
-    max_held = std::max({max_held, std::abs(held.truth()[0].state.theta),
-                         std::abs(held.truth()[0].state.phi)});
+    max_held = std::max(
+        {max_held, std::abs(held.truth()[0].state.theta), std::abs(held.truth()[0].state.phi)});
   }
   const VehicleState& sp = passive.truth()[0].state;
   const VehicleState& sh = held.truth()[0].state;

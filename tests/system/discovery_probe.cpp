@@ -10,9 +10,9 @@
 // them have left again (the run is over), then prints one JSON object per
 // line for every endpoint and exits 0. Exits 1 (with a message on stderr) when
 // that does not happen within the timeout, 2 on bad flags.
-#include <CLI/CLI.hpp>
 #include <dds/dds.h>
 
+#include <CLI/CLI.hpp>
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -67,8 +67,8 @@ class Probe {
  public:
   explicit Probe(dds_domainid_t domain)
       : participant_(domain),
-        participants_reader_(dds_create_reader(participant_.handle(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT,
-                                               nullptr, nullptr),
+        participants_reader_(dds_create_reader(participant_.handle(),
+                                               DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr),
                              "dds_create_reader(DCPSParticipant)"),
         subscriptions_(dds_create_reader(participant_.handle(), DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION,
                                          nullptr, nullptr),
@@ -179,14 +179,16 @@ class Probe {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"discovery_probe: every endpoint of the shoal processes on a domain, from discovery"};
+  CLI::App app{
+      "discovery_probe: every endpoint of the shoal processes on a domain, from discovery"};
   int domain = 0, expect = 1;
   double timeout_s = 60.0;
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232))->required();
   app.add_option("--expect", expect, "number of shoal participants to wait for")
       ->check(CLI::Range(1, 1000))
       ->required();
-  app.add_option("--timeout-s", timeout_s, "give up after this long")->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--timeout-s", timeout_s, "give up after this long")
+      ->check(CLI::Range(0.1, 3600.0));
   CLI11_PARSE(app, argc, argv);
   try {
     Probe probe(domain);
@@ -197,7 +199,8 @@ int main(int argc, char** argv) {
       probe.Poll();
       if (probe.Seen() >= expect && probe.Alive() == 0) break;
       if (std::chrono::steady_clock::now() > deadline) {
-        std::fprintf(stderr, "discovery_probe: timeout: saw %d of %d shoal participants, %d still alive\n",
+        std::fprintf(stderr,
+                     "discovery_probe: timeout: saw %d of %d shoal participants, %d still alive\n",
                      probe.Seen(), expect, probe.Alive());
         probe.Print();
         return 1;

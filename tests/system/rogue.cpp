@@ -40,18 +40,18 @@
 // it) except that it does not dispose its instances when it is deleted (see
 // MalformedWriterQos). The other flags (--command-partition, --claim-id) are
 // not used in this mode. Reports how many of each kind it wrote.
-#include <CLI/CLI.hpp>
 #include <dds/dds.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <limits>
 #include <string>
 #include <thread>
 #include <vector>
@@ -60,8 +60,8 @@
 
 namespace {
 
-using shoal::dds::Participant;
 using nlohmann::json;
+using shoal::dds::Participant;
 
 /// Creates an entity, or records why it was refused.
 template <typename Make>
@@ -308,7 +308,8 @@ int RunMalformed(Participant& p, double seconds, double wait_s, const std::strin
   }
   listen();
   auto tally = [](const Tally& t) {
-    return json{{"written", t.written}, {"failed", t.failed},
+    return json{{"written", t.written},
+                {"failed", t.failed},
                 {"last_error", t.failed > 0 ? std::string(RetcodeText(t.last_error)) : ""}};
   };
   out["last_step"] = run_seen ? json(step) : json(nullptr);
@@ -374,8 +375,8 @@ int main(int argc, char** argv) {
   if (!keystore.empty()) files = shoal::dds::KeystoreFiles(keystore, identity);
   std::unique_ptr<Participant> participant;
   try {
-    participant = std::make_unique<Participant>(domain, nullptr, "rogue",
-                                                files ? &*files : nullptr);
+    participant =
+        std::make_unique<Participant>(domain, nullptr, "rogue", files ? &*files : nullptr);
   } catch (const std::exception& e) {
     out["participant"] = std::string("refused: ") + e.what();
     std::cout << out.dump() << "\n";
