@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "app/process.hpp"
+#include "control/leadership.hpp"
 #include "control/onboard_controller.hpp"
 #include "sim/harness.hpp"
 #include "sim/verdict.hpp"

@@ -5,6 +5,7 @@ add_library(shoal_control STATIC
   neural_network.cpp
   collision_avoidance.cpp
   formation.cpp
+  leadership.cpp
   shapes.cpp
   reference_path.cpp
   obstacle_detour.cpp

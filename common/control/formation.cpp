@@ -4,14 +4,6 @@
 
 namespace shoal {
 
-int ActiveLeader(int leader, std::span<const int> successors, std::span<const int> lost) {
-  auto is_lost = [&](int id) { return std::find(lost.begin(), lost.end(), id) != lost.end(); };
-  if (!is_lost(leader)) return leader;
-  for (int id : successors)
-    if (!is_lost(id)) return id;
-  return 0;
-}
-
 double MaxPairwiseDistance(std::span<const Vector2d> offsets) {
   double m = 0.0;
   for (size_t i = 0; i < offsets.size(); ++i)

@@ -10,10 +10,6 @@
 
 namespace shoal {
 
-/// Who leads when the vehicles in `lost` are gone: `leader` if it is not
-/// lost, else the first of `successors` not lost; 0 when none is left.
-int ActiveLeader(int leader, std::span<const int> successors, std::span<const int> lost);
-
 /// Largest pairwise distance ‖δ_i − δ_j‖ of a set of offsets (m).
 double MaxPairwiseDistance(std::span<const Vector2d> offsets);
 

@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "control/leadership.hpp"
+
 namespace shoal {
 namespace {
 

@@ -23,7 +23,7 @@
 #include <utility>
 #include <vector>
 
-#include "control/formation.hpp"
+#include "control/leadership.hpp"
 
 // Loading is done in two passes over one tree:
 //   1. Parse: walk the YAML tree, reject unknown/duplicate keys and values of

@@ -6,7 +6,7 @@
 #include <numbers>
 #include <sstream>
 
-#include "control/formation.hpp"
+#include "control/leadership.hpp"
 
 namespace shoal {
 namespace {

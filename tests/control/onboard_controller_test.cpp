@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "control/leadership.hpp"
+
 namespace shoal {
 namespace {
 
