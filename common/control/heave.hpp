@@ -10,7 +10,7 @@
 
 #include <vector>
 
-#include "control/shapes.hpp"
+#include "control/formation.hpp"
 #include "model/types.hpp"
 
 namespace shoal {

@@ -16,7 +16,6 @@
 #include "control/obstacle_detour.hpp"
 #include "control/own_state_predictor.hpp"
 #include "control/reference_path.hpp"
-#include "control/shapes.hpp"
 
 namespace shoal {
 

@@ -1,6 +1,7 @@
 #pragma once
-// Formation shapes, slot assignment and a scheduled time-varying formation
-// δ(t) (paper eq. 29–30, generalised from the paper's fixed triangle).
+// Formation shapes and slot assignment (generalised from the paper's fixed
+// triangle): the offsets δ_k a formation holds in eq. 12 and that the
+// schedule of control/formation.hpp (eq. 29) blends between.
 //
 // Frames and units. A formation offset δ_k is a 2-D NED vector (x north,
 // y east, metres), fixed in the world frame: vehicle k is asked to hold
@@ -75,25 +76,6 @@ struct ShapeSpec {
 /// Throws std::invalid_argument for n < 1 or an invalid spec (Validate()).
 std::vector<Vector2d> ShapeSlots(const ShapeSpec& spec, int n);
 
-/// Lateral extent of offsets (m) across an axis of direction axis_psi (rad,
-/// NED): max − min over k of δ_k · n_⊥, with the axis' starboard normal
-/// n_⊥ = (−sin ψ, cos ψ). 0 for fewer than two offsets; NaN when an offset
-/// or axis_psi is not finite.
-double LateralExtent(std::span<const Vector2d> offsets, double axis_psi);
-
-/// Smallest scale PassageFitScale returns (the floor of eq. 30's cap).
-inline constexpr double kMinPassageScale = 1e-3;
-
-/// Eq. 30 generalised to any shape: scale the offsets uniformly so the
-/// formation's lateral extent across a passage of width h (m) along
-/// axis_psi (rad, NED) leaves a margin Δ (m):
-///   scale = clamp((h − Δ) / LateralExtent(offsets, axis_psi), 1e-3, 1).
-/// Returns 1 when the extent is ~0 (<= 1e-9 m, e.g. a column along the
-/// axis) and for non-finite h, Δ, axis or offsets (nothing to cap);
-/// returns the floor 1e-3 when h − Δ <= 0.
-double PassageFitScale(std::span<const Vector2d> offsets, double axis_psi, double width_h,
-                       double delta);
-
 /// Optimal assignment of vehicles to new slots: the permutation σ
 /// minimising Σ_k ‖from[k] − to[σ(k)]‖² (linear sum assignment, solved by
 /// the Hungarian / Kuhn–Munkres method with potentials and shortest
@@ -102,9 +84,9 @@ double PassageFitScale(std::span<const Vector2d> offsets, double axis_psi, doubl
 ///
 /// With synchronised straight-line motion from[k] → to[σ(k)] (all vehicles
 /// start and arrive together, e.g. the SmoothStep5 blend of
-/// FormationSchedule) the min-sum-of-squares assignment keeps the paths from
-/// crossing: optimality gives (from_i − from_j)·(to_σi − to_σj) >= 0 for every
-/// pair, so two vehicles never come closer than D/√2, D being the smaller of
+/// FormationSchedule in control/formation.hpp) the min-sum-of-squares
+/// assignment keeps the paths from crossing: optimality gives
+/// (from_i − from_j)·(to_σi − to_σj) >= 0 for every pair, so two vehicles never come closer than D/√2, D being the smaller of
 /// the minimum start and goal separations ([Turpin, Michael & Kumar 2014],
 /// "CAPT: Concurrent assignment and planning of trajectories for multiple
 /// robots", IJRR 33(1), Thm. 1 and its proof).
@@ -115,81 +97,5 @@ double PassageFitScale(std::span<const Vector2d> offsets, double axis_psi, doubl
 /// Throws std::invalid_argument when from.size() != to.size() or a point is
 /// not finite. Empty input gives an empty result.
 std::vector<int> AssignSlots(std::span<const Vector2d> from, std::span<const Vector2d> to);
-
-/// Quintic smoothstep s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ on [0, 1]: s(0) = 0,
-/// s(1) = 1, with zero first and second derivative at both ends (C² when
-/// clamped). τ < 0 (and NaN) gives 0, τ > 1 gives 1.
-double SmoothStep5(double tau);
-/// ds/dτ = 30τ²(1 − τ)² on [0, 1]; 0 outside (and for NaN).
-double SmoothStep5Rate(double tau);
-
-/// One change of formation: starting at at_s, the offsets blend from the
-/// previous ones to `offsets` over duration_s, reaching them at
-/// at_s + duration_s.
-struct FormationStage {
-  double at_s = 0.0;              ///< start of the transition (s, run time)
-  double duration_s = 0.0;        ///< transition length (s), >= 0; 0 = a jump at at_s
-  std::vector<Vector2d> offsets;  ///< δ_k per vehicle index k (m, NED) at the end
-};
-
-/// δ(t) of eq. 29 as a schedule of shapes for m vehicles:
-///   t < at_0:                     δ_k(t) = initial_k
-///   at_j <= t < at_j + dur_j:     δ_k(t) = prev_k + s(τ)·(stage_j_k − prev_k),
-///                                 τ = (t − at_j)/dur_j, s = SmoothStep5
-///   at_j + dur_j <= t < at_j+1:   δ_k(t) = stage_j_k
-/// with prev = the offsets of stage j − 1 (initial for j = 0). δ is C² in t
-/// for dur > 0 (s has zero rate and acceleration at both ends); a zero
-/// duration is a jump at at_j (the new offsets hold from at_j on).
-/// Every vehicle moves on the straight segment prev_k → stage_j_k with the
-/// same timing, so stage offsets ordered by AssignSlots(prev, slots) keep
-/// the vehicles' relative positions >= D/√2 apart throughout (CAPT, see
-/// AssignSlots).
-///
-/// The queries are for the control loop: const, no allocation, no throw.
-/// A vehicle index outside [0, size()) or a non-finite t gives zero offset
-/// and rate (and false / −∞ / initial() for the other queries).
-class FormationSchedule {
- public:
-  FormationSchedule() = default;  ///< empty: no vehicles, no stages
-  /// initial: δ_k per vehicle (m, NED). stages: in increasing at_s, each
-  /// starting at or after the previous one ended
-  /// (at_s >= prev.at_s + prev.duration_s), at_s finite, duration_s finite
-  /// and >= 0, offsets of the same size as initial and finite. Throws
-  /// std::invalid_argument naming the stage index, the field and the value.
-  FormationSchedule(std::vector<Vector2d> initial, std::vector<FormationStage> stages);
-
-  /// Number of vehicles m.
-  int size() const { return static_cast<int>(initial_.size()); }
-
-  /// δ_k(t) (m, NED); zero for k out of range or non-finite t.
-  Vector2d Offset(int k, double t_s) const;
-  /// δ̇_k(t) (m/s, NED), the exact derivative of Offset; zero outside a
-  /// transition, for k out of range or non-finite t.
-  Vector2d Rate(int k, double t_s) const;
-
-  /// True while some stage is in its transition: at_s <= t < at_s + duration_s.
-  bool InTransition(double t_s) const;
-
-  /// End time (s) of the last transition that ended at or before t (a jump
-  /// ends at its at_s); −∞ when none has (or t is not finite), so
-  /// "t − LastChangeEnd(t) > settle" reads "settled".
-  double LastChangeEnd(double t_s) const;
-
-  /// The offsets every vehicle holds at the end of the transition in
-  /// progress at t, or the current ones when none is: the offsets of the
-  /// last stage with at_s <= t, initial() before the first stage (and for
-  /// non-finite t). For fitting a passage ahead of time (PassageFitScale).
-  const std::vector<Vector2d>& TargetAt(double t_s) const;
-
-  const std::vector<Vector2d>& initial() const { return initial_; }
-  const std::vector<FormationStage>& stages() const { return stages_; }
-
- private:
-  /// Index of the last stage with at_s <= t, −1 when none (t finite).
-  int StageAt(double t_s) const;
-
-  std::vector<Vector2d> initial_;
-  std::vector<FormationStage> stages_;
-};
 
 }  // namespace shoal

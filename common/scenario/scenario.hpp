@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "channel/channel.hpp"
+#include "control/formation.hpp"
 #include "control/heave.hpp"
 #include "control/params.hpp"
 #include "control/shapes.hpp"
@@ -78,7 +79,7 @@ struct PassageSpec {
 };
 
 /// One change of the formation's shape (eq. 29): from at_s on, the offsets
-/// blend smoothly (control/shapes.hpp, FormationSchedule) into `shape` over
+/// blend smoothly (control/formation.hpp, FormationSchedule) into `shape` over
 /// duration_s; each vehicle takes the slot that minimises the squared
 /// distances moved (AssignSlots).
 struct FormationChangeSpec {

@@ -1,8 +1,9 @@
-// Tests of the formation shapes, slot assignment and the scheduled
-// time-varying formation (common/control/shapes.hpp, eq. 29–30): exact slot
-// positions, the spacing invariant, passage fitting, the Hungarian
-// assignment against brute force and the CAPT separation bound, the quintic
-// blend and FormationSchedule.
+// Tests of the formation shapes and slot assignment (common/control/shapes.hpp)
+// and of the scheduled time-varying formation and its passage fit
+// (common/control/formation.hpp, eq. 29–30): exact slot positions, the
+// spacing invariant, passage fitting, the Hungarian assignment against brute
+// force and the CAPT separation bound, the quintic blend and
+// FormationSchedule.
 
 #include "control/shapes.hpp"
 
