@@ -301,56 +301,90 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
 }
 
 void OnboardController::Compute(const Measurement& m, OnboardOutput& out) {
-  const double dt = cfg_.control_period_s;
   out = OnboardOutput{};
   out.mode = kModeNominal;
+  const bool leads = UpdateLeadership(m, out);     // who leads (succession)
+  const OwnNow own = UpdateOwnState(m, out);       // ψ, ν at the control instant
+  UpdateTracks(m);                                 // camera observations (x_j)
+  const FormationTarget target = UpdateFormationTarget(m, leads, own.psi, out);  // eq. 29–30
 
+  // The terms of eq. 12 and the vehicles to keep clear of (eq. 27): the
+  // neighbours in view, then the sonar's hulls; without a fresh neighbour
+  // the last estimates (hold station); the reference, for the drone that
+  // senses it.
+  StepLinks links;
+  AddNeighbourLinks(m, target.scale, own.psi, links);
+  links.n_obstacles = SortContacts(m, links.n_rel);
+  out.neighbours_used = links.n;
+  out.oldest_observation_age_s = links.oldest_age_s;
+  if (!leads && n_graph_ > 0 && links.n == 0) AddHoldStationLinks(m, target.scale, links, out);
+  if (leads) UpdateReferenceHold(m, out);
+  AddReferenceLink(m, leads, own, links);
+  if (detour_.active) out.mode |= kModeDetour;
+  out.detour_active = detour_.active;
+
+  if (own.stale) return;  // zero output, laws frozen
+  DanncStep(m, own, target, links, out);  // eq. 28
+}
+
+bool OnboardController::UpdateLeadership(const Measurement& m, OnboardOutput& out) {
   // Who leads: the lost roster of the acoustic network decides, the same way
   // on every drone (the leader, else its first live successor).
   n_lost_ = 0;
   for (int k = 0; k < m.n_lost && k < kMaxLost; ++k) lost_[n_lost_++] = m.lost[k];
-  const std::span<const int> lost(lost_.data(), n_lost_);
-  auto is_lost = [&](int id) { return std::find(lost.begin(), lost.end(), id) != lost.end(); };
-  const int active = ActiveLeader(cfg_.leader_id, cfg_.successors, lost);
-  const bool leads = active == cfg_.id;
-  out.active_leader = active;
+  out.active_leader =
+      ActiveLeader(cfg_.leader_id, cfg_.successors, std::span<const int>(lost_.data(), n_lost_));
+  const bool leads = out.active_leader == cfg_.id;
   if (leads && !cfg_.leader) out.mode |= kModeSuccessor;
+  return leads;
+}
 
+bool OnboardController::IsLost(int id) const {
+  const auto end = lost_.begin() + n_lost_;
+  return std::find(lost_.begin(), end, id) != end;
+}
+
+OnboardController::OwnNow OnboardController::UpdateOwnState(const Measurement& m,
+                                                            OnboardOutput& out) {
   // Own state older than the stale limit: no command can be trusted. Zero
   // thrust and every adaptive law frozen until fresh data returns; camera
   // observations and acoustic messages are still taken in, and the stale
   // own sample is not recorded (dead reckoning spans the gap with the last
   // fresh velocity).
+  OwnNow own;
   out.own_age_s = m.t_s - m.own_stamp_s;
-  const bool stale = !std::isfinite(out.own_age_s) || out.own_age_s > cfg_.stale_after_s + 1e-9;
-  if (stale) out.mode |= kModeStale;
+  own.stale = !std::isfinite(out.own_age_s) || out.own_age_s > cfg_.stale_after_s + 1e-9;
+  if (own.stale) out.mode |= kModeStale;
 
   // Own heading and velocity at the control instant: the sample as
   // delivered, or predicted forward over its age with the commands sent
   // since (own-state delay compensation).
-  double psi = m.psi;
-  Vector3d nu = m.nu;
+  own.psi = m.psi;
+  own.nu = m.nu;
   // Sensor clocks tick in nanoseconds: an age under a microsecond is a
   // fresh sample (nothing to predict, and the same bits in every process).
-  if (cfg_.predict_own_state && !stale && out.own_age_s > 1e-6) {
-    out.own_predicted = own_predictor_.Predict(m.own_stamp_s, m.psi, m.nu, m.t_s, psi, nu);
+  if (cfg_.predict_own_state && !own.stale && out.own_age_s > 1e-6) {
+    out.own_predicted =
+        own_predictor_.Predict(m.own_stamp_s, m.psi, m.nu, m.t_s, own.psi, own.nu);
   }
 
   // Own state: dead-reckon with the previous step's velocity, then record.
-  if (!stale && std::isfinite(m.t_s) && std::isfinite(psi) && nu.allFinite()) {
+  if (!own.stale && std::isfinite(m.t_s) && std::isfinite(own.psi) && own.nu.allFinite()) {
     if (now_.t >= 0.0) now_.p_odo += (m.t_s - now_.t) * now_.v_n;
     now_.t = m.t_s;
-    now_.psi = psi;
-    now_.v_n = Rot2(psi) * nu.head<2>();
-    now_.r = nu[2];
+    now_.psi = own.psi;
+    now_.v_n = Rot2(own.psi) * own.nu.head<2>();
+    now_.r = own.nu[2];
     now_.depth = m.depth;
     now_.depth_rate = m.depth_rate;
     own_[own_head_] = now_;
     own_head_ = (own_head_ + 1) % kOwnHistory;
   }
+  return own;
+}
 
-  UpdateTracks(m);
-
+OnboardController::FormationTarget OnboardController::UpdateFormationTarget(
+    const Measurement& m, bool leads, double psi, OnboardOutput& out) {
   // Formation scale: whoever leads decides (eq. 30) and broadcasts; the
   // others follow the latest acoustic command of the one leading.
   if (leads) {
@@ -363,140 +397,146 @@ void OnboardController::Compute(const Measurement& m, OnboardOutput& out) {
   } else {
     for (int k = 0; k < m.n_acoustic && k < kMaxAcoustic; ++k) {
       const AcousticMessage& a = m.acoustic[k];
-      if (a.from == active && std::isfinite(a.formation_scale) && a.formation_scale > 0.0)
+      if (a.from == out.active_leader && std::isfinite(a.formation_scale) &&
+          a.formation_scale > 0.0)
         scale_.set_target(a.formation_scale);
     }
   }
-  scale_.Update(dt);
-  const double scale = scale_.value();
-  out.formation_scale = scale;
-  if (scale < 1.0 - 1e-9) out.mode |= kModeShrunk;
+  scale_.Update(cfg_.control_period_s);
+  FormationTarget f;
+  f.scale = scale_.value();
+  out.formation_scale = f.scale;
+  if (f.scale < 1.0 - 1e-9) out.mode |= kModeShrunk;
+  // Own offset and its rate on the schedule, at the scale (eq. 29).
+  f.delta_i = f.scale * cfg_.schedule.Offset(self_, m.t_s);
+  f.delta_rate_i = f.scale * cfg_.schedule.Rate(self_, m.t_s);
+  return f;
+}
 
-  const FormationSchedule& delta = cfg_.schedule;
-  const Vector2d delta_i = scale * delta.Offset(self_, m.t_s);
-  int n_links = 0, n_rel = 0, n_heave = 0;
-  double oldest = 0.0;
+RelativeState OnboardController::TrackRelative(const Track& tr, double age) const {
+  // x_j − x_i: predicted over the observation's age at constant velocity,
+  // against the own state of now; or the observation as it was taken.
+  if (!cfg_.predict_neighbours) return tr.held;
+  RelativeState rel;
+  rel.p_n = tr.q + age * tr.v_n - now_.p_odo;
+  rel.v_n = tr.v_n - now_.v_n;
+  rel.psi = WrapAngle(tr.psi + age * tr.r - now_.psi);
+  rel.r = tr.r - now_.r;
+  return rel;
+}
+
+void OnboardController::AddLink(const RelativeState& rel, const Vector2d& delta_j,
+                                const Vector2d& delta_rate_j, const HeaveLink* heave,
+                                StepLinks& links) {
+  links_[links.n++] = ConsensusLink{1.0, rel, delta_j, delta_rate_j};
+  if (heave != nullptr && cfg_.heave.enabled) heave_links_[links.n_heave++] = *heave;
+}
+
+void OnboardController::AddNeighbourLinks(const Measurement& m, double scale, double psi,
+                                          StepLinks& links) {
   const Matrix2d rt = Rot2(psi).transpose();
-  auto relative = [&](const Track& tr, double age) {
-    RelativeState rel;
-    if (cfg_.predict_neighbours) {
-      rel.p_n = tr.q + age * tr.v_n - now_.p_odo;
-      rel.v_n = tr.v_n - now_.v_n;
-      rel.psi = WrapAngle(tr.psi + age * tr.r - now_.psi);
-      rel.r = tr.r - now_.r;
-    } else {
-      rel = tr.held;
-    }
-    return rel;
-  };
   for (int t = 0; t < n_tracks_; ++t) {
     const Track& tr = tracks_[t];
     const double age = m.t_s - tr.stamp;
     if (!tr.valid || age > cfg_.max_observation_age_s) continue;
-    const RelativeState rel = relative(tr, age);
+    const RelativeState rel = TrackRelative(tr, age);
     // Every vehicle in view is kept clear of (eq. 27); only the graph's
     // neighbours enter e_i. A lost vehicle is still a body in the water: an
     // obstacle, never a neighbour to keep formation with.
-    rel_b_[n_rel++] = rt * rel.p_n;
-    if (t >= n_graph_ || is_lost(tr.id)) continue;
-    ConsensusLink& l = links_[n_links++];
-    l.a = 1.0;
-    l.rel = rel;
-    l.delta_j = scale * delta.Offset(tr.member, m.t_s);
-    l.delta_rate_j = scale * delta.Rate(tr.member, m.t_s);
-    if (cfg_.heave.enabled) {
-      HeaveLink& h = heave_links_[n_heave++];
-      h.dz = cfg_.predict_neighbours ? tr.z + age * tr.z_rate - now_.depth : tr.z - now_.depth;
-      h.dz_rate = tr.z_rate - now_.depth_rate;
-      h.delta_j = cfg_.formation[static_cast<std::size_t>(tr.member)].depth_offset;
-    }
-    oldest = std::max(oldest, age);
+    rel_b_[links.n_rel++] = rt * rel.p_n;
+    if (t >= n_graph_ || IsLost(tr.id)) continue;
+    HeaveLink h;  // z_j − z_i, predicted as the horizontal part is
+    h.dz = cfg_.predict_neighbours ? tr.z + age * tr.z_rate - now_.depth : tr.z - now_.depth;
+    h.dz_rate = tr.z_rate - now_.depth_rate;
+    h.delta_j = cfg_.formation[static_cast<std::size_t>(tr.member)].depth_offset;
+    AddLink(rel, scale * cfg_.schedule.Offset(tr.member, m.t_s),
+            scale * cfg_.schedule.Rate(tr.member, m.t_s), &h, links);
+    links.oldest_age_s = std::max(links.oldest_age_s, age);
   }
-  const int n_obstacles = SortContacts(m, n_rel);
-  out.neighbours_used = n_links;
-  out.oldest_observation_age_s = oldest;
-  if (!leads && n_graph_ > 0 && n_links == 0) {
-    out.mode |= kModeNoNeighbour;
-    // Nobody fresh in sight: hold station in the formation relative to the
-    // last estimates of the live neighbours, taken as standing still there.
-    for (int t = 0; t < n_graph_; ++t) {
-      const Track& tr = tracks_[t];
-      if (!tr.valid || is_lost(tr.id)) continue;
-      ConsensusLink& l = links_[n_links++];
-      l.a = 1.0;
-      l.rel.p_n = tr.q - now_.p_odo;
-      l.rel.v_n = -now_.v_n;
-      l.rel.psi = WrapAngle(tr.psi - now_.psi);
-      l.rel.r = -now_.r;
-      l.delta_j = scale * delta.Offset(tr.member, m.t_s);
-      l.delta_rate_j = scale * delta.Rate(tr.member, m.t_s);
-      out.oldest_observation_age_s = std::max(out.oldest_observation_age_s, m.t_s - tr.stamp);
-    }
-    if (n_links > 0) out.mode |= kModeHoldStation;
-  }
+}
 
-  if (leads) {
-    // Holding the reference (the supervisor is lost and the policy says
-    // hold): freeze the path time; on release go on from where it stopped.
-    const double path_t = m.t_s - path_time_offset_;
-    if (hold_requested_ && !holding_ && path_) {
-      holding_ = true;
-      hold_path_t_ = path_t;
-    } else if (!hold_requested_ && holding_) {
-      holding_ = false;
-      path_time_offset_ = m.t_s - hold_path_t_;
-    }
-    if (holding_) out.mode |= kModeHoldReference;
+void OnboardController::AddHoldStationLinks(const Measurement& m, double scale, StepLinks& links,
+                                            OnboardOutput& out) {
+  out.mode |= kModeNoNeighbour;
+  // Nobody fresh in sight: hold station in the formation relative to the
+  // last estimates of the live neighbours, taken as standing still there.
+  for (int t = 0; t < n_graph_; ++t) {
+    const Track& tr = tracks_[t];
+    if (!tr.valid || IsLost(tr.id)) continue;
+    RelativeState rel;
+    rel.p_n = tr.q - now_.p_odo;
+    rel.v_n = -now_.v_n;
+    rel.psi = WrapAngle(tr.psi - now_.psi);
+    rel.r = -now_.r;
+    AddLink(rel, scale * cfg_.schedule.Offset(tr.member, m.t_s),
+            scale * cfg_.schedule.Rate(tr.member, m.t_s), nullptr, links);
+    out.oldest_observation_age_s = std::max(out.oldest_observation_age_s, m.t_s - tr.stamp);
   }
+  if (links.n > 0) out.mode |= kModeHoldStation;
+}
+
+void OnboardController::UpdateReferenceHold(const Measurement& m, OnboardOutput& out) {
+  // Holding the reference (the supervisor is lost and the policy says
+  // hold): freeze the path time; on release go on from where it stopped.
+  const double path_t = m.t_s - path_time_offset_;
+  if (hold_requested_ && !holding_ && path_) {
+    holding_ = true;
+    hold_path_t_ = path_t;
+  } else if (!hold_requested_ && holding_) {
+    holding_ = false;
+    path_time_offset_ = m.t_s - hold_path_t_;
+  }
+  if (holding_) out.mode |= kModeHoldReference;
+}
+
+void OnboardController::AddReferenceLink(const Measurement& m, bool leads, const OwnNow& own,
+                                         StepLinks& links) {
+  // a_iL = 1 for the original leader as configured, else for whoever leads.
   const bool senses_reference = cfg_.leader ? cfg_.senses_reference : leads;
-  if (senses_reference && m.has_fix) {
-    ReferenceState ref;
-    if (LeaderReference(m, ref)) {
-      ConsensusLink& l = links_[n_links++];
-      l.a = 1.0;
-      l.rel.p_n = ref.p_n - m.eta.head<2>();
-      l.rel.psi = WrapAngle(ref.psi - psi);
-      l.rel.v_n = ref.v_n - Rot2(psi) * nu.head<2>();
-      l.rel.r = ref.r - nu[2];
-      l.delta_j = Vector2d::Zero();
-      l.delta_rate_j = Vector2d::Zero();
-      if (cfg_.heave.enabled) {
-        HeaveLink& h = heave_links_[n_heave++];
-        h.dz = ref.z - m.depth;
-        h.dz_rate = ref.z_rate - m.depth_rate;
-        h.delta_j = 0.0;
-      }
-    }
-  }
-  if (detour_.active) out.mode |= kModeDetour;
-  out.detour_active = detour_.active;
-  if (stale) return;  // zero output, laws frozen
+  if (!senses_reference || !m.has_fix) return;
+  ReferenceState ref;
+  if (!LeaderReference(m, ref)) return;
+  RelativeState rel;  // x_L − x_i, from the fix
+  rel.p_n = ref.p_n - m.eta.head<2>();
+  rel.psi = WrapAngle(ref.psi - own.psi);
+  rel.v_n = ref.v_n - Rot2(own.psi) * own.nu.head<2>();
+  rel.r = ref.r - own.nu[2];
+  HeaveLink h;  // z_L − z_i, from the pressure sensor
+  h.dz = ref.z - m.depth;
+  h.dz_rate = ref.z_rate - m.depth_rate;
+  h.delta_j = 0.0;
+  AddLink(rel, Vector2d::Zero(), Vector2d::Zero(), &h, links);
+}
 
+void OnboardController::DanncStep(const Measurement& m, const OwnNow& own,
+                                  const FormationTarget& target, const StepLinks& links,
+                                  OnboardOutput& out) {
   ControllerInput in;
   in.t_s = m.t_s;
-  in.psi = psi;
-  in.nu = nu;
-  in.delta_i = delta_i;
-  in.delta_rate_i = scale * delta.Rate(self_, m.t_s);
-  in.links = std::span<const ConsensusLink>(links_.data(), n_links);
-  in.neighbours_b = std::span<const Vector2d>(rel_b_.data(), n_rel);
+  in.psi = own.psi;
+  in.nu = own.nu;
+  in.delta_i = target.delta_i;
+  in.delta_rate_i = target.delta_rate_i;
+  in.links = std::span<const ConsensusLink>(links_.data(), links.n);
+  in.neighbours_b = std::span<const Vector2d>(rel_b_.data(), links.n_rel);
   in.obstacles = std::span<const ObstacleObservation>(obstacles_.data(),
-                                                     static_cast<std::size_t>(n_obstacles));
-  in.formation_scale = scale;
-  if (ctrl_.Step(in, dt, out.terms) != StepStatus::kOk) out.mode |= kModeInvalidInput;
+                                                     static_cast<std::size_t>(links.n_obstacles));
+  in.formation_scale = target.scale;
+  if (ctrl_.Step(in, cfg_.control_period_s, out.terms) != StepStatus::kOk)
+    out.mode |= kModeInvalidInput;
   out.tau = out.terms.tau;
-  if (cfg_.heave.enabled && !(out.mode & kModeInvalidInput)) {
-    const HeaveOutput h = HeaveForce(
-        cfg_.formation[static_cast<std::size_t>(self_)].depth_offset,
-        std::span<const HeaveLink>(heave_links_.data(), static_cast<std::size_t>(n_heave)),
-        heave_gains_, cfg_.heave.net_weight_n);
-    if (std::isfinite(h.tau_z)) {
-      out.tau_z = h.tau_z;
-      out.e_z = h.e_z;
-    } else {
-      out.mode |= kModeInvalidInput;
-      out.tau.setZero();
-    }
+  if (!cfg_.heave.enabled || (out.mode & kModeInvalidInput)) return;
+  // Depth: the vertical consensus law (eq. 12–13 on z, control/heave.hpp).
+  const HeaveOutput h = HeaveForce(
+      cfg_.formation[static_cast<std::size_t>(self_)].depth_offset,
+      std::span<const HeaveLink>(heave_links_.data(), static_cast<std::size_t>(links.n_heave)),
+      heave_gains_, cfg_.heave.net_weight_n);
+  if (std::isfinite(h.tau_z)) {
+    out.tau_z = h.tau_z;
+    out.e_z = h.e_z;
+  } else {
+    out.mode |= kModeInvalidInput;
+    out.tau.setZero();
   }
 }
 

@@ -166,6 +166,29 @@ class OnboardController {
     RelativeState held;               // the observation as taken (for the hold mode)
   };
   static constexpr int kOwnHistory = 256;
+  /// The own state a step uses: heading ψ (rad, NED) and body velocity
+  /// ν = (u, v, r) (m/s, m/s, rad/s) at the control instant, and whether the
+  /// data is too old to command with.
+  struct OwnNow {
+    bool stale = false;
+    double psi = 0.0;
+    Vector3d nu = Vector3d::Zero();
+  };
+  /// The own formation target of a step: the scale (eq. 30, rate-limited)
+  /// and the own offset δ_i and its rate δ̇_i on the schedule at that scale
+  /// (eq. 29; NED, m and m/s).
+  struct FormationTarget {
+    double scale = 1.0;
+    Vector2d delta_i = Vector2d::Zero();
+    Vector2d delta_rate_i = Vector2d::Zero();
+  };
+  /// What a step put into links_ [0, n), heave_links_ [0, n_heave), rel_b_
+  /// [0, n_rel) and obstacles_ [0, n_obstacles), and the age of the oldest
+  /// neighbour observation among the links (s).
+  struct StepLinks {
+    int n = 0, n_heave = 0, n_rel = 0, n_obstacles = 0;
+    double oldest_age_s = 0.0;
+  };
 
   const OwnSample& OwnAt(double t) const;
   /// The track of vehicle `id`: a graph neighbour's, else one for avoidance
@@ -174,15 +197,53 @@ class OnboardController {
   Track* FindTrack(int id);
   /// Index of a member in cfg_.formation (−1 when unknown).
   int MemberIndex(int id) const;
+  /// The step as a pipeline of the phases below, in this order: leadership,
+  /// own state, tracks, formation target, links, hold, the DANNC step.
   void Compute(const Measurement& m, OnboardOutput& out);
+  /// Who leads, from the lost roster (control/leadership.hpp) into lost_;
+  /// true when this drone does.
+  bool UpdateLeadership(const Measurement& m, OnboardOutput& out);
+  /// Whether vehicle `id` is on this step's lost roster.
+  bool IsLost(int id) const;
+  /// Own state: stale check, ψ and ν predicted to the control instant
+  /// (control/own_state_predictor.hpp), the odometry sample recorded.
+  OwnNow UpdateOwnState(const Measurement& m, OnboardOutput& out);
   /// Camera observations into the tracks (every vehicle in view).
   void UpdateTracks(const Measurement& m);
+  /// The formation scale (the one leading decides by eq. 30 and broadcasts
+  /// it, the others follow) and the own δ_i(t) of eq. 29 at that scale.
+  /// psi: own heading at the control instant (rad, NED).
+  FormationTarget UpdateFormationTarget(const Measurement& m, bool leads, double psi,
+                                        OnboardOutput& out);
+  /// The leader's passage decision (eq. 30) into scale_ and scale_command_.
+  /// psi: own heading at the control instant (rad, NED).
+  void UpdateLeaderFormation(const Measurement& m, double psi);
+  /// x_j − x_i (eq. 12) of a track whose last observation is `age` (s) old.
+  RelativeState TrackRelative(const Track& tr, double age) const;
+  /// Appends one term of eq. 12 (a = 1) to links_ and, with depth control
+  /// and `heave` given, its vertical counterpart to heave_links_.
+  void AddLink(const RelativeState& rel, const Vector2d& delta_j, const Vector2d& delta_rate_j,
+               const HeaveLink* heave, StepLinks& links);
+  /// Fresh tracks: every one into rel_b_ (eq. 27), the live graph
+  /// neighbours' as terms of eq. 12. psi: own heading (rad, NED).
+  void AddNeighbourLinks(const Measurement& m, double scale, double psi, StepLinks& links);
   /// Sonar contacts: live vehicles' hulls join rel_b_ (eq. 27; n_rel grows),
   /// the rest go to obstacles_. Returns the number of obstacles.
   int SortContacts(const Measurement& m, int& n_rel);
-  /// psi: own heading at the control instant (rad, NED).
-  void UpdateLeaderFormation(const Measurement& m, double psi);
+  /// A follower without a fresh neighbour: terms of eq. 12 to the last
+  /// estimates of the live neighbours, taken as standing still.
+  void AddHoldStationLinks(const Measurement& m, double scale, StepLinks& links,
+                           OnboardOutput& out);
+  /// While leading: holds the path time, or releases it (HoldReference).
+  void UpdateReferenceHold(const Measurement& m, OnboardOutput& out);
+  /// The reference term of eq. 12 (a_iL = 1) for the drone that senses it.
+  void AddReferenceLink(const Measurement& m, bool leads, const OwnNow& own, StepLinks& links);
+  /// The reference (the plant's, or the own copy of the path once held) with
+  /// the obstacle detour (Algorithm 1); false when there is none.
   bool LeaderReference(const Measurement& m, ReferenceState& ref);
+  /// The DANNC law (eq. 28) on the step's links, and the heave force.
+  void DanncStep(const Measurement& m, const OwnNow& own, const FormationTarget& target,
+                 const StepLinks& links, OnboardOutput& out);
 
   OnboardConfig cfg_;
   DanncController ctrl_;
@@ -220,7 +281,7 @@ class OnboardController {
   bool hold_requested_ = false, holding_ = false;
   double hold_path_t_ = 0.0;       // path time at which the reference is held
   double path_time_offset_ = 0.0;  // run time spent holding: path time = t - offset
-  std::array<int, kMaxLost> lost_{};
+  std::array<int, kMaxLost> lost_{};  // this step's lost roster [0, n_lost_) (IsLost)
   int n_lost_ = 0;
 };
 
