@@ -300,11 +300,24 @@ void World::SenseContacts(int i, Measurement& m) {
 }
 
 void World::Measure(int i, Measurement& m) {
-  const VehicleState& me = truth_[i].state;
-  const double t = time();
   m = Measurement{};
   m.step = step_;
-  m.t_s = t;
+  m.t_s = time();
+  // Sensor by sensor, in this order: the random draws (channel links, camera
+  // noise) and the delivery sequence depend on it, and a run must be
+  // reproducible from its seed.
+  MeasureOwnState(i, m);
+  ObserveVehicles(i, m);
+  SenseContacts(i, m);
+  SensePassage(i, m);
+  ListLost(m);
+  LeaderFix(i, m);
+  DeliverAcoustic(i, m);
+}
+
+void World::MeasureOwnState(int i, Measurement& m) {
+  const VehicleState& me = truth_[i].state;
+  const double t = time();
   // Own-state sensors: the sample of now goes through its link; the drone
   // gets the newest one delivered by now (held when late or lost).
   if (const auto at = own_links_[i].Offer(t)) {
@@ -318,12 +331,14 @@ void World::Measure(int i, Measurement& m) {
   m.nu = own_latest_[i].nu;
   m.depth = own_latest_[i].depth;
   m.depth_rate = own_latest_[i].depth_rate;
+}
 
-  ObserveVehicles(i, m);
-  SenseContacts(i, m);
-
+void World::SensePassage(int i, Measurement& m) const {
+  const VehicleState& me = truth_[i].state;
   // The passage ahead: nearest one whose axis the vehicle is on and roughly
-  // aligned with (within 60°).
+  // aligned with (within 60°). u: distance along the axis (entrance → exit)
+  // from the entrance, w: across it (m, NED); align: own heading minus the
+  // axis' (rad).
   const Vector2d p_i = me.eta.head<2>();
   double best = std::numeric_limits<double>::infinity();
   for (const PassageSpec& ps : s_.passages) {
@@ -343,20 +358,29 @@ void World::Measure(int i, Measurement& m) {
       m.passage = {true, ps.width, ps.delta, -u, len, -align};
     }
   }
+}
 
-  for (size_t j = 0; j < lost_ids_.size() && m.n_lost < kMaxLost; ++j) m.lost[m.n_lost++] = lost_ids_[j];
+void World::ListLost(Measurement& m) const {
+  for (size_t j = 0; j < lost_ids_.size() && m.n_lost < kMaxLost; ++j)
+    m.lost[m.n_lost++] = lost_ids_[j];
+}
+
+void World::LeaderFix(int i, Measurement& m) const {
+  const double t = time();
   // The positioning fix and the reference go to the vehicle that leads: the
   // leader, or after its loss its successor (Assumption 2 moves with the role).
   const bool leads = truth_[i].id == active_leader_ && !lost_[i];
   if (leads || (has_fix_[i] && active_leader_ == s_.LeaderId())) {
     m.has_fix = true;
-    m.eta = me.eta;
+    m.eta = truth_[i].state.eta;
     m.has_reference = true;
     m.reference = path_.At(t);
     if (model6_) s_.reference.depth.At(t, m.reference.z, m.reference.z_rate);
   }
+}
 
-  TakeDue(inbox_[i], t, [&](const AcousticMessage& a) {
+void World::DeliverAcoustic(int i, Measurement& m) {
+  TakeDue(inbox_[i], time(), [&](const AcousticMessage& a) {
     if (m.n_acoustic < kMaxAcoustic) m.acoustic[m.n_acoustic++] = a;  // the modem's buffer
   });
 }

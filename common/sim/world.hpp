@@ -122,8 +122,14 @@ class World {
   /// True when vehicle j is in vehicle i's camera range and field of view;
   /// rel_b is then j's position relative to i in i's body frame (m).
   bool InCameraView(int i, int j, Vector2d& rel_b) const;
-  void ObserveVehicles(int i, Measurement& m);  ///< camera: images taken now, images due now
-  void SenseContacts(int i, Measurement& m);    ///< sonar: obstacles and hulls in range
+  // The sensors of Measure, one function each, called in this order.
+  void MeasureOwnState(int i, Measurement& m);     ///< compass, DVL/IMU, pressure: newest delivered
+  void ObserveVehicles(int i, Measurement& m);     ///< camera: images taken now, images due now
+  void SenseContacts(int i, Measurement& m);       ///< sonar: obstacles and hulls in range
+  void SensePassage(int i, Measurement& m) const;  ///< the passage ahead
+  void ListLost(Measurement& m) const;             ///< the acoustic network's lost roster
+  void LeaderFix(int i, Measurement& m) const;     ///< fix and reference, for the one leading
+  void DeliverAcoustic(int i, Measurement& m);     ///< acoustic messages due now
 
   Scenario s_;
   VehicleModel model_;
