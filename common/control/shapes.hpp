@@ -86,10 +86,11 @@ std::vector<Vector2d> ShapeSlots(const ShapeSpec& spec, int n);
 /// start and arrive together, e.g. the SmoothStep5 blend of
 /// FormationSchedule in control/formation.hpp) the min-sum-of-squares
 /// assignment keeps the paths from crossing: optimality gives
-/// (from_i − from_j)·(to_σi − to_σj) >= 0 for every pair, so two vehicles never come closer than D/√2, D being the smaller of
-/// the minimum start and goal separations ([Turpin, Michael & Kumar 2014],
-/// "CAPT: Concurrent assignment and planning of trajectories for multiple
-/// robots", IJRR 33(1), Thm. 1 and its proof).
+/// (from_i − from_j)·(to_σi − to_σj) >= 0 for every pair, so two vehicles
+/// never come closer than D/√2, D being the smaller of the minimum start and
+/// goal separations ([Turpin, Michael & Kumar 2014], "CAPT: Concurrent
+/// assignment and planning of trajectories for multiple robots", IJRR 33(1),
+/// Thm. 1 and its proof).
 ///
 /// Deterministic: vehicles are inserted in index order and, on equal reduced
 /// cost, the lowest slot index wins, so identical input gives identical
