@@ -38,24 +38,30 @@ constexpr std::uint64_t kReportEverySteps = 64;
 
 std::uint64_t NewRunId() {
   std::random_device rd;
-  const std::uint64_t r = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^
-                          static_cast<std::uint64_t>(WallNs());
+  const std::uint64_t r =
+      (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^ static_cast<std::uint64_t>(WallNs());
   return r == 0 ? 1 : r;
 }
 
 const char* StateName(shoal_DroneState s) {
   switch (s) {
-    case shoal_DRONE_STARTING: return "STARTING";
-    case shoal_DRONE_READY: return "READY";
-    case shoal_DRONE_RUNNING: return "RUNNING";
-    case shoal_DRONE_STALE: return "STALE";
-    case shoal_DRONE_FAILSAFE: return "FAILSAFE";
-    case shoal_DRONE_DONE: return "DONE";
-    case shoal_DRONE_DISARMED: return "DISARMED";
+    case shoal_DRONE_STARTING:
+      return "STARTING";
+    case shoal_DRONE_READY:
+      return "READY";
+    case shoal_DRONE_RUNNING:
+      return "RUNNING";
+    case shoal_DRONE_STALE:
+      return "STALE";
+    case shoal_DRONE_FAILSAFE:
+      return "FAILSAFE";
+    case shoal_DRONE_DONE:
+      return "DONE";
+    case shoal_DRONE_DISARMED:
+      return "DISARMED";
   }
   return "?";
 }
-
 
 /// The scenario with the command line's overrides applied (before anything,
 /// the metrics included, reads it).
@@ -72,8 +78,7 @@ SupervisorNode::SupervisorNode(const SupervisorOptions& o)
       scenario_(LoadForRun(o)),
       run_id_(NewRunId()),
       metrics_(scenario_),
-      participant_(o.domain, nullptr, "shoal-supervisor",
-                   o.security ? &*o.security : nullptr),
+      participant_(o.domain, nullptr, "shoal-supervisor", o.security ? &*o.security : nullptr),
       t_truth_(participant_),
       t_tel_(participant_),
       t_dstatus_(participant_, dds::QosOptions{o.liveliness_lease, dds::kDefaultRecordingDepth}),
@@ -103,7 +108,8 @@ SupervisorNode::SupervisorNode(const SupervisorOptions& o)
   for (const VehicleSpec& v : scenario_.vehicles) {
     arm_pubs_.push_back(std::make_unique<dds::Publisher>(
         participant_, std::vector<std::string>{dds::DronePartition(v.id)}));
-    arm_writers_.push_back(std::make_unique<dds::Writer<shoal_ArmCommand>>(*arm_pubs_.back(), t_arm_));
+    arm_writers_.push_back(
+        std::make_unique<dds::Writer<shoal_ArmCommand>>(*arm_pubs_.back(), t_arm_));
   }
   leading_ = scenario_.LeaderId();
   inputs_.resize(scenario_.vehicles.size());
@@ -126,7 +132,8 @@ void SupervisorNode::Wake() {
 }
 
 void SupervisorNode::Event(const std::string& what) {
-  const double t = any_truth_ ? static_cast<double>(last_truth_step_) * scenario_.ControlPeriod() : 0.0;
+  const double t =
+      any_truth_ ? static_cast<double>(last_truth_step_) * scenario_.ControlPeriod() : 0.0;
   events_ << fmt::format("{:10.3f} {}\n", t, what);
   events_.flush();
   if (event_log_.size() < 1000) {
@@ -163,7 +170,8 @@ void SupervisorNode::TakeStatus() {
       }
       if (!FromItsDrone(dstatus_senders_, info, s.drone_id, "status")) continue;
       if (!index_of_.count(s.drone_id)) {
-        if (rejects_.Note(dds::Reject::kUnknownId)) Event(fmt::format("status from unknown drone id {} ignored", s.drone_id));
+        if (rejects_.Note(dds::Reject::kUnknownId))
+          Event(fmt::format("status from unknown drone id {} ignored", s.drone_id));
         continue;
       }
       if (s.run_id != run_id_ && s.state != shoal_DRONE_STARTING) {
@@ -190,7 +198,8 @@ void SupervisorNode::TakeStatus() {
         ++returns_;
         Event(fmt::format("drone {} is back (the same process, after a stall)", s.drone_id));
       }
-      const auto prev = drone_state_.count(s.drone_id) ? drone_state_[s.drone_id] : shoal_DRONE_STARTING;
+      const auto prev =
+          drone_state_.count(s.drone_id) ? drone_state_[s.drone_id] : shoal_DRONE_STARTING;
       drone_state_[s.drone_id] = s.state;
       // A restarted drone may go from RUNNING to RUNNING ("joined the run in
       // progress") with its intermediate states replaced in its writer's
@@ -240,9 +249,12 @@ void SupervisorNode::TakeStatus() {
         plant_seen_ = true;  // alive: idle, or busy with another run
         continue;
       }
-      const bool changed = !plant_ || plant_->state != s.state || std::strcmp(plant_->detail, s.detail) != 0;
+      const bool changed =
+          !plant_ || plant_->state != s.state || std::strcmp(plant_->detail, s.detail) != 0;
       plant_ = s;
-      if (changed) Event(fmt::format("plant: state {} ({}), step {}, misses {}", static_cast<int>(s.state), s.detail, s.step, s.misses));
+      if (changed)
+        Event(fmt::format("plant: state {} ({}), step {}, misses {}", static_cast<int>(s.state),
+                          s.detail, s.step, s.misses));
       if (s.state == shoal_PLANT_DONE) plant_done_ = true;
       // A Ctrl-C reaches every process of a run at once: the plant may
       // report it before this process sees its own signal.
@@ -262,8 +274,9 @@ void SupervisorNode::DroneLost(int id) {
   degraded_ = true;
   const int next = ActiveLeader(scenario_.LeaderId(), scenario_.faults.leader_successors, lost_);
   if (id == leading_) {
-    Event(next != 0 ? fmt::format("the leader (drone {}) is lost: drone {} is its successor", id, next)
-                    : fmt::format("the leader (drone {}) is lost and no successor is left", id));
+    Event(next != 0
+              ? fmt::format("the leader (drone {}) is lost: drone {} is its successor", id, next)
+              : fmt::format("the leader (drone {}) is lost and no successor is left", id));
   }
   const std::vector<int> cut = CutOffFromReference(scenario_, lost_);
   if (!cut.empty()) {
@@ -285,7 +298,8 @@ void SupervisorNode::MaybeArm(const shoal_DroneStatus& s) {
   a.drone_id = s.drone_id;
   a.run_id = run_id_;
   a.incarnation = s.incarnation;
-  a.stamp_ns = std::llround(static_cast<double>(last_truth_step_) * scenario_.ControlPeriod() * 1e9);
+  a.stamp_ns =
+      std::llround(static_cast<double>(last_truth_step_) * scenario_.ControlPeriod() * 1e9);
   a.armed = true;
   std::strncpy(a.reason, "fresh data after rejoining", sizeof(a.reason) - 1);
   const dds_return_t rc = arm_writers_[static_cast<size_t>(index_of_.at(s.drone_id))]->Write(a);
@@ -332,7 +346,8 @@ bool SupervisorNode::WaitAttach() {
       return true;
     }
     if (std::chrono::steady_clock::now() > deadline) {
-      not_ready_ = fmt::format("attach: no run in progress found within {} s", opt_.ready_timeout_s);
+      not_ready_ =
+          fmt::format("attach: no run in progress found within {} s", opt_.ready_timeout_s);
       Event(not_ready_);
       return false;
     }
@@ -350,10 +365,10 @@ bool SupervisorNode::WaitReady() {
   rc.clock = scenario_.clock == ClockMode::kRealtime ? shoal_CLOCK_REALTIME : shoal_CLOCK_LOCKSTEP;
   rc.rate_factor = opt_.rate_factor;
   dds::Check(rc_.Write(rc), "RunControl CONFIGURE");
-  Event(fmt::format("run {:#x}: configure {} ({} drones, {} clock{})", run_id_, path,
-                    scenario_.vehicles.size(),
-                    scenario_.clock == ClockMode::kLockstep ? "lockstep" : "realtime",
-                    scenario_.clock == ClockMode::kRealtime ? fmt::format(" x{}", opt_.rate_factor) : ""));
+  Event(fmt::format(
+      "run {:#x}: configure {} ({} drones, {} clock{})", run_id_, path, scenario_.vehicles.size(),
+      scenario_.clock == ClockMode::kLockstep ? "lockstep" : "realtime",
+      scenario_.clock == ClockMode::kRealtime ? fmt::format(" x{}", opt_.rate_factor) : ""));
   const auto deadline =
       std::chrono::steady_clock::now() + std::chrono::duration<double>(opt_.ready_timeout_s);
   std::array<dds_attach_t, 8> fired{};
@@ -395,15 +410,18 @@ bool SupervisorNode::WaitReady() {
         truth_.MatchedWriters() >= 1) {
       return true;
     }
-    if (absent.empty() && configuring.empty()) configuring.push_back("(telemetry readers matching)");
+    if (absent.empty() && configuring.empty())
+      configuring.push_back("(telemetry readers matching)");
     if (std::chrono::steady_clock::now() > deadline) {
       std::vector<std::string> parts;
-      if (!absent.empty()) parts.push_back(fmt::format("{} never appeared", fmt::join(absent, ", ")));
+      if (!absent.empty())
+        parts.push_back(fmt::format("{} never appeared", fmt::join(absent, ", ")));
       if (!configuring.empty()) {
         parts.push_back(fmt::format("{} not ready for this run (configuring, or busy with another)",
                                     fmt::join(configuring, ", ")));
       }
-      not_ready_ = fmt::format("not ready after {} s: {}", opt_.ready_timeout_s, fmt::join(parts, "; "));
+      not_ready_ =
+          fmt::format("not ready after {} s: {}", opt_.ready_timeout_s, fmt::join(parts, "; "));
       Event(not_ready_);
       return false;
     }
@@ -458,7 +476,8 @@ void SupervisorNode::TakeTelemetry() {
     }
     auto it = index_of_.find(t->drone_id);
     if (it == index_of_.end()) {
-      if (rejects_.Note(dds::Reject::kUnknownId)) Event(fmt::format("telemetry from unknown drone id {} ignored", t->drone_id));
+      if (rejects_.Note(dds::Reject::kUnknownId))
+        Event(fmt::format("telemetry from unknown drone id {} ignored", t->drone_id));
       continue;
     }
     dds::FromIdl(*t, scenario_.ControlPeriod(), report_);
@@ -574,7 +593,8 @@ void SupervisorNode::Flush(bool all) {
 }
 
 void SupervisorNode::ReportRecorded(bool now) {
-  if (!now && (!any_emitted_ || (reported_any_ && next_emit_ < reported_steps_ + kReportEverySteps)))
+  if (!now &&
+      (!any_emitted_ || (reported_any_ && next_emit_ < reported_steps_ + kReportEverySteps)))
     return;
   shoal_RecorderStatus s{};
   s.run_id = run_id_;
@@ -587,14 +607,14 @@ void SupervisorNode::ReportRecorded(bool now) {
 
 void SupervisorNode::Progress(bool final_line) {
   const double t = static_cast<double>(last_truth_step_) * scenario_.ControlPeriod();
-  const char* phase = leader_detour_ ? "obstacle detour"
+  const char* phase = leader_detour_        ? "obstacle detour"
                       : leader_scale_ < 1.0 ? "narrow passage"
                                             : "formation tracking";
-  const std::string line = fmt::format(
-      "t = {:6.1f} / {:.0f} s | {} | closest pair so far {:.2f} m | misses {}", t,
-      scenario_.duration_s, phase,
-      metrics_.min_pair_distance() < 1e299 ? metrics_.min_pair_distance() : 0.0,
-      plant_ ? plant_->misses : 0);
+  const std::string line =
+      fmt::format("t = {:6.1f} / {:.0f} s | {} | closest pair so far {:.2f} m | misses {}", t,
+                  scenario_.duration_s, phase,
+                  metrics_.min_pair_distance() < 1e299 ? metrics_.min_pair_distance() : 0.0,
+                  plant_ ? plant_->misses : 0);
   if (isatty(STDERR_FILENO)) {
     std::fprintf(stderr, "\r%s%s", line.c_str(), final_line ? "\n" : "");
   } else {
@@ -633,7 +653,8 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   // What the transport delivered, as the application saw it: measurements a
   // drone acted on, and commands that reached the plant in time for their step.
   const auto steps = s["steps"].get<std::uint64_t>();
-  const double expected = static_cast<double>(steps) * static_cast<double>(scenario_.vehicles.size());
+  const double expected =
+      static_cast<double>(steps) * static_cast<double>(scenario_.vehicles.size());
   if (expected > 0 && plant_) {
     s["delivery"] = {{"measurements_used_fraction", static_cast<double>(used) / expected},
                      {"commands_in_time_fraction",
@@ -656,19 +677,18 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   // Faults: what was lost, who led, what came back, and every event.
   nlohmann::json lost = nlohmann::json::array();
   for (int id : lost_) lost.push_back(id);
-  s["faults"] = {{"lost_drones", lost},
-                 {"handovers", handovers_},
-                 {"rejoins", rejoins_},
-                 {"returns", returns_},
-                 {"leader", leading_},
-                 {"cut_off_from_reference", CutOffFromReference(scenario_, lost_)}};
+  s["faults"] = {
+      {"lost_drones", lost}, {"handovers", handovers_},
+      {"rejoins", rejoins_}, {"returns", returns_},
+      {"leader", leading_},  {"cut_off_from_reference", CutOffFromReference(scenario_, lost_)}};
   nlohmann::json fragile = nlohmann::json::array();
   for (const SinglePointOfFailure& w : SinglePointsOfFailure(scenario_))
     fragile.push_back({{"lost", w.lost}, {"cut_off", w.cut_off}});
   s["faults"]["single_points_of_failure"] = fragile;
   if (opt_.attach) s["attached_at_step"] = attached_at_step_;
   nlohmann::json events = nlohmann::json::array();
-  for (const EventRecord& e : event_log_) events.push_back({{"t_s", e.t_s}, {"wall_s", e.wall_s}, {"what", e.what}});
+  for (const EventRecord& e : event_log_)
+    events.push_back({{"t_s", e.t_s}, {"wall_s", e.wall_s}, {"what", e.what}});
   s["events"] = events;
   // The plant's count: drones it lost that this supervisor did not see go
   // (they left before it attached, or came back before it noticed).
@@ -721,10 +741,10 @@ int SupervisorNode::Run() {
   wall_start_ns_ = WallNs();
   // A valid but fragile sensing graph: say who would be cut off by one loss.
   for (const SinglePointOfFailure& w : SinglePointsOfFailure(scenario_)) {
-    Event(fmt::format("graph: losing drone {} would cut drone(s) {} off from the reference{}",
-                      w.lost, fmt::join(w.cut_off, ", "),
-                      w.lost == scenario_.LeaderId() ? " (faults.leader_successors can take over)"
-                                                     : ""));
+    Event(fmt::format(
+        "graph: losing drone {} would cut drone(s) {} off from the reference{}", w.lost,
+        fmt::join(w.cut_off, ", "),
+        w.lost == scenario_.LeaderId() ? " (faults.leader_successors can take over)" : ""));
   }
   if (opt_.attach) {
     if (!WaitAttach()) return Finish(stop_ ? 130 : 3, stop_ ? "interrupted" : not_ready_);
@@ -795,12 +815,11 @@ int SupervisorNode::Run() {
     const auto grace = std::chrono::steady_clock::now() + std::chrono::seconds(1);
     while (std::chrono::steady_clock::now() < grace && !stop_) {
       TakeStatus();
-      const bool all_safe = std::all_of(scenario_.vehicles.begin(), scenario_.vehicles.end(),
-                                        [&](const VehicleSpec& v) {
-                                          auto it = drone_state_.find(v.id);
-                                          return it != drone_state_.end() &&
-                                                 it->second == shoal_DRONE_FAILSAFE;
-                                        });
+      const bool all_safe = std::all_of(
+          scenario_.vehicles.begin(), scenario_.vehicles.end(), [&](const VehicleSpec& v) {
+            auto it = drone_state_.find(v.id);
+            return it != drone_state_.end() && it->second == shoal_DRONE_FAILSAFE;
+          });
       if (all_safe) break;
       waitset_.Wait(std::chrono::milliseconds(50), fired);
     }

@@ -43,8 +43,9 @@ FormationSchedule::FormationSchedule(std::vector<Vector2d> initial,
   for (std::size_t j = 0; j < stages_.size(); ++j) {
     const FormationStage& st = stages_[j];
     auto fail = [&](const char* field, const std::string& value, const std::string& rule) {
-      throw std::invalid_argument("FormationSchedule: stages[" + std::to_string(j) + "]." + field +
-                                  " = " + value + ": " + rule);
+      std::string what = "FormationSchedule: stages[" + std::to_string(j) + "].";
+      what.append(field).append(" = ").append(value).append(": ").append(rule);
+      throw std::invalid_argument(what);
     };
     auto num = [](double x) {
       std::ostringstream s;

@@ -7,7 +7,6 @@
 
 #include <cmath>
 #include <span>
-
 #include <vector>
 
 #include "control/formation.hpp"
@@ -19,9 +18,9 @@ namespace shoal {
 /// over duration_s along the quintic time law of the formation changes
 /// (SmoothStep5: no jump in depth, rate or acceleration).
 struct DepthChange {
-  double at_s = 0.0;        ///< run time (s)
-  double to_m = 0.0;        ///< NED z (m, positive down)
-  double duration_s = 30.0; ///< s, >= 0
+  double at_s = 0.0;         ///< run time (s)
+  double to_m = 0.0;         ///< NED z (m, positive down)
+  double duration_s = 30.0;  ///< s, >= 0
 };
 
 /// Depth of the reference over the run: initial_m, then each change in turn
@@ -79,15 +78,15 @@ inline HeaveGains ComputeHeaveGains(double mass_z, double q_z, double q_w) {
 ///   Z = −(k_z·e_z + k_w·e_ż) + g_z,   g_z = −(W − B)
 /// with g_z the restoring force of a level vehicle ([Fossen 2021] eq. 4.6,
 /// M·ν̇ + … + g(η) = τ), fed forward so the vehicle hovers with e = 0;
-/// W − B > 0 for a vehicle that sinks, whose Z then pushes up (negative). The force is applied along the
-/// body z axis, which is the NED vertical while roll and pitch stay small.
+/// W − B > 0 for a vehicle that sinks, whose Z then pushes up (negative). The force is applied
+/// along the body z axis, which is the NED vertical while roll and pitch stay small.
 struct HeaveOutput {
   double tau_z = 0.0;  ///< N
   double e_z = 0.0;    ///< m
   double e_w = 0.0;    ///< m/s
 };
-inline HeaveOutput HeaveForce(double delta_i, std::span<const HeaveLink> links,
-                              const HeaveGains& k, double net_weight_n) {
+inline HeaveOutput HeaveForce(double delta_i, std::span<const HeaveLink> links, const HeaveGains& k,
+                              double net_weight_n) {
   HeaveOutput out;
   for (const HeaveLink& l : links) {
     out.e_z += l.a * (-l.dz + l.delta_j - delta_i);

@@ -30,8 +30,10 @@ void OnboardConfig::Validate() const {
   obstacle_avoidance.Validate();
   obstacle_repulsion.Validate();
   formation_params.Validate();
-  if (!(control_period_s > 0.0) || !std::isfinite(control_period_s)) fail("control period must be positive");
-  if (!(acoustic_period_s > 0.0) || !std::isfinite(acoustic_period_s)) fail("acoustic period must be positive");
+  if (!(control_period_s > 0.0) || !std::isfinite(control_period_s))
+    fail("control period must be positive");
+  if (!(acoustic_period_s > 0.0) || !std::isfinite(acoustic_period_s))
+    fail("acoustic period must be positive");
   if (!(max_observation_age_s > 0.0)) fail("max_observation_age_s must be positive");
   if (!(stale_after_s > 0.0)) fail("stale_after_s must be positive");
   if (heave.enabled && (!(heave.mass_z > 0.0) || !std::isfinite(heave.net_weight_n) ||
@@ -39,7 +41,8 @@ void OnboardConfig::Validate() const {
     fail("heave: mass_z, q_z and q_w must be positive and net_weight_n finite");
   const bool successor = std::find(successors.begin(), successors.end(), id) != successors.end();
   if (successor && leader) fail("the leader cannot be its own successor");
-  if (successor && waypoints.size() < 2) fail("a leader's successor needs the mission plan (waypoints)");
+  if (successor && waypoints.size() < 2)
+    fail("a leader's successor needs the mission plan (waypoints)");
   if (static_cast<int>(senses.size()) > kMaxNeighbours) fail("senses more than 32 neighbours");
   if (formation.size() > 64) fail("formation larger than 64 vehicles");
   if (schedule.size() != 0 && schedule.size() != static_cast<int>(formation.size()))
@@ -67,7 +70,8 @@ OnboardController::OnboardController(const OnboardConfig& config)
       own_predictor_(config.own_model),
       scale_(config.formation_params.scale_rate),
       heave_gains_(ComputeHeaveGains(config.heave.mass_z, config.heave.q_z, config.heave.q_w)) {
-  if (cfg_.waypoints.size() >= 2) path_.emplace(cfg_.waypoints, cfg_.speed_mps, cfg_.corner_radius_m);
+  if (cfg_.waypoints.size() >= 2)
+    path_.emplace(cfg_.waypoints, cfg_.speed_mps, cfg_.corner_radius_m);
   if (cfg_.schedule.size() == 0) {
     std::vector<Vector2d> fixed;
     for (const FormationMember& f : cfg_.formation) fixed.push_back(f.offset);
@@ -214,7 +218,7 @@ void OnboardController::UpdateLeaderFormation(const Measurement& m, double psi) 
             : PassageScale(slots, ps.width, ps.delta);
     // Length of the formation behind the leader along its heading.
     const Vector2d t_hat(std::cos(psi), std::sin(psi));
-    const Vector2d own = slots[static_cast<std::size_t>(self_)];
+    const Vector2d& own = slots[static_cast<std::size_t>(self_)];
     double behind = 0.0;
     for (const Vector2d& slot : slots) behind = std::max(behind, t_hat.dot(own - slot));
     // The formation grows back towards the reference's offsets, so its tail
@@ -303,9 +307,9 @@ void OnboardController::Step(const Measurement& m, OnboardOutput& out) {
 void OnboardController::Compute(const Measurement& m, OnboardOutput& out) {
   out = OnboardOutput{};
   out.mode = kModeNominal;
-  const bool leads = UpdateLeadership(m, out);     // who leads (succession)
-  const OwnNow own = UpdateOwnState(m, out);       // ψ, ν at the control instant
-  UpdateTracks(m);                                 // camera observations (x_j)
+  const bool leads = UpdateLeadership(m, out);  // who leads (succession)
+  const OwnNow own = UpdateOwnState(m, out);    // ψ, ν at the control instant
+  UpdateTracks(m);                              // camera observations (x_j)
   const FormationTarget target = UpdateFormationTarget(m, leads, own.psi, out);  // eq. 29–30
 
   // The terms of eq. 12 and the vehicles to keep clear of (eq. 27): the
@@ -323,7 +327,7 @@ void OnboardController::Compute(const Measurement& m, OnboardOutput& out) {
   if (detour_.active) out.mode |= kModeDetour;
   out.detour_active = detour_.active;
 
-  if (own.stale) return;  // zero output, laws frozen
+  if (own.stale) return;                  // zero output, laws frozen
   DanncStep(m, own, target, links, out);  // eq. 28
 }
 
@@ -364,8 +368,7 @@ OnboardController::OwnNow OnboardController::UpdateOwnState(const Measurement& m
   // Sensor clocks tick in nanoseconds: an age under a microsecond is a
   // fresh sample (nothing to predict, and the same bits in every process).
   if (cfg_.predict_own_state && !own.stale && out.own_age_s > 1e-6) {
-    out.own_predicted =
-        own_predictor_.Predict(m.own_stamp_s, m.psi, m.nu, m.t_s, own.psi, own.nu);
+    out.own_predicted = own_predictor_.Predict(m.own_stamp_s, m.psi, m.nu, m.t_s, own.psi, own.nu);
   }
 
   // Own state: dead-reckon with the previous step's velocity, then record.
@@ -383,8 +386,9 @@ OnboardController::OwnNow OnboardController::UpdateOwnState(const Measurement& m
   return own;
 }
 
-OnboardController::FormationTarget OnboardController::UpdateFormationTarget(
-    const Measurement& m, bool leads, double psi, OnboardOutput& out) {
+OnboardController::FormationTarget OnboardController::UpdateFormationTarget(const Measurement& m,
+                                                                            bool leads, double psi,
+                                                                            OnboardOutput& out) {
   // Formation scale: whoever leads decides (eq. 30) and broadcasts; the
   // others follow the latest acoustic command of the one leading.
   if (leads) {
@@ -520,7 +524,7 @@ void OnboardController::DanncStep(const Measurement& m, const OwnNow& own,
   in.links = std::span<const ConsensusLink>(links_.data(), links.n);
   in.neighbours_b = std::span<const Vector2d>(rel_b_.data(), links.n_rel);
   in.obstacles = std::span<const ObstacleObservation>(obstacles_.data(),
-                                                     static_cast<std::size_t>(links.n_obstacles));
+                                                      static_cast<std::size_t>(links.n_obstacles));
   in.formation_scale = target.scale;
   if (ctrl_.Step(in, cfg_.control_period_s, out.terms) != StepStatus::kOk)
     out.mode |= kModeInvalidInput;

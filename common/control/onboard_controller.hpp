@@ -28,8 +28,8 @@ struct FormationMember {
 /// Depth control of a 6-DOF vehicle (control/heave.hpp); off in 3 DOF.
 struct HeaveConfig {
   bool enabled = false;
-  double mass_z = 32.18;      ///< m + Z_ẇ (kg), for the gains
-  double net_weight_n = 0.98; ///< W − B (N), fed forward
+  double mass_z = 32.18;        ///< m + Z_ẇ (kg), for the gains
+  double net_weight_n = 0.98;   ///< W − B (N), fed forward
   double q_z = 1.0, q_w = 1.0;  ///< Q of the vertical Riccati design
   DepthProfile depth;           ///< the reference's depth (the leader's plan)
 };
@@ -41,8 +41,8 @@ struct OnboardConfig {
   /// Who takes over the reference, in order, when the leader is lost
   /// (faults.leader_successors); a successor needs the mission plan.
   std::vector<int> successors;
-  std::vector<int> senses;        ///< the j with a_ij = 1
-  bool senses_reference = false;  ///< a_iL = 1
+  std::vector<int> senses;                 ///< the j with a_ij = 1
+  bool senses_reference = false;           ///< a_iL = 1
   std::vector<FormationMember> formation;  ///< every vehicle's nominal offset
   /// δ(t) of every member, by its index in `formation` (eq. 29: shape
   /// changes along the mission). Empty: the members' offsets, fixed.
@@ -85,16 +85,17 @@ struct OnboardConfig {
 /// Mode bits reported in telemetry.
 enum ModeBits : int {
   kModeNominal = 0,
-  kModeDetour = 1 << 0,       ///< the leader's reference is on a detour
-  kModeShrunk = 1 << 1,       ///< formation scale below 1
-  kModeInvalidInput = 1 << 2, ///< measurement non-finite: zero thrust
-  kModeNoNeighbour = 1 << 3,  ///< a follower sees none of its neighbours
-  kModeStale = 1 << 4,        ///< own-state data too old: zero thrust, laws frozen
-  kModeHoldStation = 1 << 5,  ///< no fresh neighbour: holding station on the last estimates
-  kModeHoldReference = 1 << 6,///< leading, the reference held in place (supervisor lost, policy hold)
-  kModeSuccessor = 1 << 7,    ///< leading in place of the lost leader
+  kModeDetour = 1 << 0,        ///< the leader's reference is on a detour
+  kModeShrunk = 1 << 1,        ///< formation scale below 1
+  kModeInvalidInput = 1 << 2,  ///< measurement non-finite: zero thrust
+  kModeNoNeighbour = 1 << 3,   ///< a follower sees none of its neighbours
+  kModeStale = 1 << 4,         ///< own-state data too old: zero thrust, laws frozen
+  kModeHoldStation = 1 << 5,   ///< no fresh neighbour: holding station on the last estimates
+  kModeHoldReference =
+      1 << 6,               ///< leading, the reference held in place (supervisor lost, policy hold)
+  kModeSuccessor = 1 << 7,  ///< leading in place of the lost leader
   // 1 << 8 is the recording's "no telemetry" mark (sim/telemetry.hpp).
-  kModeDisarmed = 1 << 9,     ///< set by shoal-drone: disarmed, zero thrust
+  kModeDisarmed = 1 << 9,  ///< set by shoal-drone: disarmed, zero thrust
 };
 
 struct OnboardOutput {
@@ -265,9 +266,10 @@ class OnboardController {
   std::array<ConsensusLink, kMaxNeighbours + 1> links_{};
   std::array<HeaveLink, kMaxNeighbours + 1> heave_links_{};
   HeaveGains heave_gains_;
-  std::array<Vector2d, kMaxNeighbours + kMaxObstacles> rel_b_{};  // vehicles to keep clear of, body frame
-  std::array<ObstacleObservation, kMaxObstacles> obstacles_{};     // sonar contacts that are obstacles
-  int self_ = 0;  // own index in cfg_.formation
+  std::array<Vector2d, kMaxNeighbours + kMaxObstacles>
+      rel_b_{};  // vehicles to keep clear of, body frame
+  std::array<ObstacleObservation, kMaxObstacles> obstacles_{};  // sonar contacts that are obstacles
+  int self_ = 0;                                                // own index in cfg_.formation
   double last_acoustic_s_ = -1e9;
   double scale_command_ = 1.0;
   double passage_target_ = 1.0;
@@ -279,8 +281,8 @@ class OnboardController {
   double exit_clear_m_ = 0.0;
   double passage_visible_s_ = -1e9;  // last time any passage was in view
   bool hold_requested_ = false, holding_ = false;
-  double hold_path_t_ = 0.0;       // path time at which the reference is held
-  double path_time_offset_ = 0.0;  // run time spent holding: path time = t - offset
+  double hold_path_t_ = 0.0;          // path time at which the reference is held
+  double path_time_offset_ = 0.0;     // run time spent holding: path time = t - offset
   std::array<int, kMaxLost> lost_{};  // this step's lost roster [0, n_lost_) (IsLost)
   int n_lost_ = 0;
 };

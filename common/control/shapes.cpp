@@ -37,7 +37,8 @@ double CentreOut(int q, int count) {
     const int rank = (q + 1) / 2;
     return (q % 2 == 1) ? rank : -rank;
   }
-  const double half = q / 2 + 0.5;
+  const int rank = q / 2;
+  const double half = rank + 0.5;
   return (q % 2 == 0) ? half : -half;
 }
 

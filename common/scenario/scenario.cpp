@@ -412,9 +412,8 @@ void ParseFormation(Reader& r, const Node& n, const std::string& path, Scenario&
               r.Map(e, ep,
                     {{"at_s", r.Into(c.at_s)},
                      {"duration_s", r.Into(c.duration_s)},
-                     {"shape", [&](const Node& x, const std::string& q) {
-                        ParseShape(r, x, q, c.shape);
-                      }}});
+                     {"shape",
+                      [&](const Node& x, const std::string& q) { ParseShape(r, x, q, c.shape); }}});
               r.Require(ep, "at_s");
               r.Require(ep, "shape");
             });
@@ -514,9 +513,7 @@ std::vector<Reader::Field> LinkFields(Reader& r, channel::LinkSpec& l) {
 void ParseChannel(Reader& r, const Node& n, const std::string& path, ChannelSpec& c) {
   r.Map(n, path,
         {{"camera",
-          [&](const Node& v, const std::string& p) {
-            r.Map(v, p, LinkFields(r, c.camera));
-          }},
+          [&](const Node& v, const std::string& p) { r.Map(v, p, LinkFields(r, c.camera)); }},
          {"own_state",
           [&](const Node& v, const std::string& p) {
             auto fields = LinkFields(r, c.own_state);
@@ -661,13 +658,14 @@ void ParseRoot(Reader& r, const Node& root, Scenario& s) {
                   }},
                  {"max_observation_age_s", r.Into(s.onboard.max_observation_age_s)}});
         }},
-       {"faults",
-        [&](const Node& v, const std::string& p) {
+       {"faults", [&](const Node& v, const std::string& p) {
           FaultSpec& f = s.faults;
           r.Map(v, p,
                 {{"stale_after_periods", r.Into(f.stale_after_periods)},
                  {"leader_successors",
-                  [&](const Node& x, const std::string& q) { f.leader_successors = r.IntList(x, q); }},
+                  [&](const Node& x, const std::string& q) {
+                    f.leader_successors = r.IntList(x, q);
+                  }},
                  {"on_supervisor_loss",
                   [&](const Node& x, const std::string& q) {
                     f.on_supervisor_loss = r.Choice(x, q, {"continue", "hold"}) == 0
@@ -846,9 +844,10 @@ void ValidateGraph(const Checker& c, const Scenario& s) {
                         " cannot reach the reference: no chain of graph.senses leads from " +
                         (one ? "it" : "them") + " to a vehicle in graph.reference " +
                         FormatIds(s.graph.reference) +
-                        " (i senses j carries j's information to i); " + (one ? "it senses " : "they sense ") +
-                        senses + "; the missing link: e.g. graph.senses." + std::to_string(from) +
-                        ": " + FormatIds(fixed) + " (" + std::to_string(to) +
+                        " (i senses j carries j's information to i); " +
+                        (one ? "it senses " : "they sense ") + senses +
+                        "; the missing link: e.g. graph.senses." + std::to_string(from) + ": " +
+                        FormatIds(fixed) + " (" + std::to_string(to) +
                         ", which reaches the reference, has the nearest slot)");
   }
 }
@@ -1012,7 +1011,8 @@ void CheckShape(const Checker& c, const std::string& path, ShapeSpec& shape,
   if (std::isnan(shape.heading_rad)) shape.heading_rad = FirstLegHeading(ref);
   c.Positive(shape.spacing_m, path + ".spacing");
   c.InRange(shape.wedge_angle_deg, path + ".angle_deg", 0.0, 180.0, true, true);
-  if (shape.columns < 0) c.Fail(path + ".columns", "must be >= 0, got " + std::to_string(shape.columns));
+  if (shape.columns < 0)
+    c.Fail(path + ".columns", "must be >= 0, got " + std::to_string(shape.columns));
   if (!std::isfinite(shape.heading_rad)) c.Fail(path + ".heading_deg", "must be finite");
   try {
     shape.Validate();
@@ -1133,8 +1133,8 @@ void Validate(const Reader& r, const Scenario& s) {
   c.NonNegative(s.attitude.k_angle, "attitude.k_angle");
   c.NonNegative(s.attitude.k_rate, "attitude.k_rate");
   if (s.six_dof() && r.Has("vehicle")) {
-    c.Fail("vehicle", "mass, damping and tau_max describe " + std::string(kModelBlueRov1) +
-                          "; " + std::string(kModelBlueRov2) + " has its published parameters");
+    c.Fail("vehicle", "mass, damping and tau_max describe " + std::string(kModelBlueRov1) + "; " +
+                          std::string(kModelBlueRov2) + " has its published parameters");
   }
   c.Positive(s.vehicle.mass_diag, "vehicle.mass");
   c.NonNegative(s.vehicle.damping_diag, "vehicle.damping");

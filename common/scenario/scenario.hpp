@@ -13,8 +13,8 @@
 #include "control/heave.hpp"
 #include "control/params.hpp"
 #include "control/shapes.hpp"
-#include "model/types.hpp"
 #include "model/bluerov2.hpp"
+#include "model/types.hpp"
 #include "model/vehicle_model.hpp"
 
 namespace shoal {
@@ -48,7 +48,7 @@ struct VehicleSpec {
 };
 
 struct GraphSpec {
-  std::vector<int> reference;             ///< vehicles with a_iL = 1
+  std::vector<int> reference;              ///< vehicles with a_iL = 1
   std::map<int, std::vector<int>> senses;  ///< i -> the j with a_ij = 1
 };
 
@@ -83,8 +83,8 @@ struct PassageSpec {
 /// duration_s; each vehicle takes the slot that minimises the squared
 /// distances moved (AssignSlots).
 struct FormationChangeSpec {
-  double at_s = 0.0;        ///< start of the change, run time (s)
-  double duration_s = 20.0; ///< length of the blend (s)
+  double at_s = 0.0;         ///< start of the change, run time (s)
+  double duration_s = 20.0;  ///< length of the blend (s)
   ShapeSpec shape;
 };
 
@@ -97,11 +97,11 @@ struct FormationShapeSpec {
 };
 
 struct CameraSpec {
-  double range_m = 40.0;      ///< neighbours farther than this are not seen
-  double fov_deg = 360.0;     ///< full horizontal field of view, centred on the bow
-  double noise_pos_m = 0.0;   ///< std. dev. of relative position noise, per axis
-  double noise_psi_rad = 0.0; ///< std. dev. of relative heading noise
-  double noise_vel_mps = 0.0; ///< std. dev. of relative velocity noise, per axis
+  double range_m = 40.0;       ///< neighbours farther than this are not seen
+  double fov_deg = 360.0;      ///< full horizontal field of view, centred on the bow
+  double noise_pos_m = 0.0;    ///< std. dev. of relative position noise, per axis
+  double noise_psi_rad = 0.0;  ///< std. dev. of relative heading noise
+  double noise_vel_mps = 0.0;  ///< std. dev. of relative velocity noise, per axis
 };
 
 struct SensorSpec {
@@ -118,8 +118,8 @@ struct SensorSpec {
 /// transparent by default; acoustic messages always take their propagation
 /// time at the speed of sound.
 struct ChannelSpec {
-  channel::LinkSpec camera;     ///< per observer and neighbour
-  channel::LinkSpec own_state;  ///< per drone
+  channel::LinkSpec camera;        ///< per observer and neighbour
+  channel::LinkSpec own_state;     ///< per drone
   channel::AcousticSpec acoustic;  ///< per sender and receiver
 };
 
@@ -161,8 +161,8 @@ struct FaultSpec {
 };
 
 struct DisturbanceSpec {
-  bool paper_eq33 = true;              ///< f_i and w_i of eq. 33
-  Vector2d current = Vector2d::Zero(); ///< constant current, NED (m/s)
+  bool paper_eq33 = true;               ///< f_i and w_i of eq. 33
+  Vector2d current = Vector2d::Zero();  ///< constant current, NED (m/s)
 };
 
 /// The 6-DOF vehicle's own autopilot (as ArduSub's stabilise mode on a
@@ -191,7 +191,7 @@ struct Scenario {
   /// (model/bluerov2.hpp: depth, roll and pitch, eight thrusters).
   std::string model = "bluerov1-3dof";
   bool six_dof() const { return model == "bluerov2-heavy-6dof"; }
-  VehicleParams vehicle;  ///< shared by every vehicle (eq. 31, limits); 3-DOF
+  VehicleParams vehicle;    ///< shared by every vehicle (eq. 31, limits); 3-DOF
   Bluerov2Params vehicle6;  ///< shared by every vehicle; 6-DOF ([von Benzon 2022])
   AttitudeSpec attitude;    ///< 6-DOF only
   std::vector<VehicleSpec> vehicles;
@@ -216,10 +216,10 @@ struct Scenario {
 
   const VehicleSpec& Vehicle(int id) const;  ///< throws std::out_of_range for an unknown id
   int LeaderId() const;
-  std::vector<int> Senses(int id) const;     ///< empty when the drone senses nobody
+  std::vector<int> Senses(int id) const;  ///< empty when the drone senses nobody
   bool SensesReference(int id) const;
   double ControlPeriod() const { return 1.0 / rates.control_hz; }
-  std::uint64_t Steps() const;               ///< control steps in duration_s
+  std::uint64_t Steps() const;  ///< control steps in duration_s
 };
 
 /// The vehicles not in `lost` that can no longer reach the reference once the

@@ -122,9 +122,8 @@ void TakeDue(std::vector<T>& queue, double t, F&& deliver) {
   // (at, seq) is a total order (seq is unique), so std::sort gives the one
   // order a stable sort would, and unlike std::stable_sort it never
   // allocates a buffer: the plant's step stays allocation-free.
-  std::sort(queue.begin(), queue.end(), [](const T& a, const T& b) {
-    return a.at < b.at || (a.at == b.at && a.seq < b.seq);
-  });
+  std::sort(queue.begin(), queue.end(),
+            [](const T& a, const T& b) { return a.at < b.at || (a.at == b.at && a.seq < b.seq); });
   size_t k = 0;
   for (; k < queue.size() && queue[k].at <= t + kSlack; ++k) deliver(queue[k].value);
   queue.erase(queue.begin(), queue.begin() + static_cast<long>(k));
@@ -218,11 +217,13 @@ void World::ObserveVehicles(int i, Measurement& m) {
       if (cam.noise_pos_m > 0.0) {
         o.p_ij_b += cam.noise_pos_m * Vector2d(normal_(rng_), normal_(rng_));
       }
-      if (cam.noise_psi_rad > 0.0) o.psi_ij = WrapAngle(o.psi_ij + cam.noise_psi_rad * normal_(rng_));
+      if (cam.noise_psi_rad > 0.0)
+        o.psi_ij = WrapAngle(o.psi_ij + cam.noise_psi_rad * normal_(rng_));
       if (cam.noise_vel_mps > 0.0) {
         o.v_ij_b += cam.noise_vel_mps * Vector2d(normal_(rng_), normal_(rng_));
       }
-      if (const auto at = camera_links_[i][j].Offer(t)) camera_queue_[i].push_back({*at, seq_++, o});
+      if (const auto at = camera_links_[i][j].Offer(t))
+        camera_queue_[i].push_back({*at, seq_++, o});
     }
   }
   // What arrives now: for each neighbour only its newest image (an older one
@@ -283,7 +284,8 @@ void World::SenseContacts(int i, Measurement& m) {
     o.v_io_b = rt * (v_n - v_i);
     o.hull = hull;
   };
-  for (const ObstacleSpec& ob : s_.obstacles) contact(ob.At(t) - p_i, ob.velocity, ob.radius, false);
+  for (const ObstacleSpec& ob : s_.obstacles)
+    contact(ob.At(t) - p_i, ob.velocity, ob.radius, false);
   // Vehicles are hulls to the sonar. A lost one is a hull adrift, reported
   // as an obstacle, so the one leading plans its detour around it
   // (Algorithm 1). A live one the camera does not see (behind it, or beyond
@@ -322,8 +324,8 @@ void World::MeasureOwnState(int i, Measurement& m) {
   // gets the newest one delivered by now (held when late or lost).
   if (const auto at = own_links_[i].Offer(t)) {
     own_queue_[i].push_back(
-        {*at, seq_++, OwnSample{me.eta[2], me.nu, SensorStamp(t), me.z,
-                                model6_ ? DepthRate(me) : 0.0}});
+        {*at, seq_++,
+         OwnSample{me.eta[2], me.nu, SensorStamp(t), me.z, model6_ ? DepthRate(me) : 0.0}});
   }
   TakeDue(own_queue_[i], t, [&](const OwnSample& o) { own_latest_[i] = o; });
   m.own_stamp_s = own_latest_[i].taken_s;

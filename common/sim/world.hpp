@@ -107,14 +107,14 @@ class World {
  private:
   template <typename T>
   struct Pending {
-    double at = 0.0;         // delivery time (s)
-    std::uint64_t seq = 0;   // order of production, for a stable delivery order
+    double at = 0.0;        // delivery time (s)
+    std::uint64_t seq = 0;  // order of production, for a stable delivery order
     T value;
   };
   struct OwnSample {
     double psi = 0.0;
     Vector3d nu = Vector3d::Zero();
-    double taken_s = 0.0;  // when the sensors took it (run clock)
+    double taken_s = 0.0;                  // when the sensors took it (run clock)
     double depth = 0.0, depth_rate = 0.0;  // pressure sensor (6-DOF)
   };
   /// A sensor's time stamp of run time t: integer nanoseconds, as on the wire.
@@ -133,7 +133,7 @@ class World {
 
   Scenario s_;
   VehicleModel model_;
-  std::optional<Bluerov2Model> model6_;      // 6-DOF scenarios
+  std::optional<Bluerov2Model> model6_;  // 6-DOF scenarios
   std::optional<ThrusterAllocation> alloc6_;
   ReferencePath path_;
   std::vector<VehicleTruth> truth_;

@@ -390,7 +390,6 @@ TEST_CASE("OnboardConfig::Validate rejects inconsistent configurations", "[onboa
   }
 }
 
-
 // ---- Faults: stale own state, lost vehicles, leader succession, holds ----
 
 /// Drone 2 sensing both others, next in line after the leader.
@@ -800,8 +799,7 @@ TEST_CASE("Leader holds the reference in place and resumes where it stopped",
   CHECK(out.terms.e[3] == Approx(-0.2).epsilon(1e-9));
 }
 
-TEST_CASE("HoldReference with the own path, and followers ignore it",
-          "[onboard][faults]") {
+TEST_CASE("HoldReference with the own path, and followers ignore it", "[onboard][faults]") {
   SECTION("leader on its own plan") {
     OnboardController ctrl(LeaderConfig());
     OnboardOutput out;
@@ -1050,9 +1048,9 @@ namespace {
 
 /// The triangle blending into a column heading north over t = 0.5 .. 2.5 s.
 FormationSchedule TriangleToColumn() {
-  return FormationSchedule({kDelta1, kDelta2, kDelta3},
-                           {FormationStage{0.5, 2.0, {Vector2d(0, 0), Vector2d(-6, 0),
-                                                      Vector2d(-12, 0)}}});
+  return FormationSchedule(
+      {kDelta1, kDelta2, kDelta3},
+      {FormationStage{0.5, 2.0, {Vector2d(0, 0), Vector2d(-6, 0), Vector2d(-12, 0)}}});
 }
 
 /// Drone j seen by drone 2 (heading north) at its scheduled relative slot
@@ -1168,7 +1166,8 @@ OnboardConfig WithAvoidance(OnboardConfig c) {
 
 }  // namespace
 
-TEST_CASE("A vehicle outside the graph is kept clear of, but not followed", "[onboard][avoidance]") {
+TEST_CASE("A vehicle outside the graph is kept clear of, but not followed",
+          "[onboard][avoidance]") {
   // Drone 2 senses only drone 1; drone 3 appears 3 m to starboard.
   OnboardController graph_only(WithAvoidance(FollowerConfig()));
   OnboardController also_3(WithAvoidance(FollowerConfig()));
@@ -1269,8 +1268,8 @@ TEST_CASE("A sonar hull is kept clear of unless a vehicle in view stands there",
   m.n_neighbours = 2;
   m.neighbours[1] = Seen(3, Vector2d(-3.2, 0.1), 0.0);
   twice.Step(m, out);
-  CHECK(out.terms.u_ca.x() ==
-        Approx(-300.0 * RepulsionPhi(std::hypot(3.2, 0.1), 4.0, 7.0, 3.0) * 3.2 / std::hypot(3.2, 0.1)));
+  CHECK(out.terms.u_ca.x() == Approx(-300.0 * RepulsionPhi(std::hypot(3.2, 0.1), 4.0, 7.0, 3.0) *
+                                     3.2 / std::hypot(3.2, 0.1)));
 }
 
 TEST_CASE("A live vehicle's hull is no obstacle: no repulsion, no detour", "[onboard][avoidance]") {
