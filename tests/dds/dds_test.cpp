@@ -714,7 +714,7 @@ TEST_CASE("Transient-local RunControl reaches a late-joining reader", "[durabili
   cmd.run_id = 42;
   cmd.clock = shoal_CLOCK_LOCKSTEP;
   cmd.rate_factor = 1.0;
-  FillString(cmd.scenario_path, sizeof cmd.scenario_path, "/work/deploy/scenarios/paper.yaml");
+  FillString(cmd.scenario_path, sizeof cmd.scenario_path, "/opt/shoal/scenarios/paper.yaml");
   cmd.command = shoal_RUN_CONFIGURE;
   REQUIRE(writer.Write(cmd) == DDS_RETCODE_OK);
   cmd.command = shoal_RUN_START;
@@ -740,7 +740,7 @@ TEST_CASE("Transient-local RunControl reaches a late-joining reader", "[durabili
   REQUIRE(reader.TakeOne(got) == 1);
   CHECK(got->command == shoal_RUN_START);  // keep-last 1: the current command
   CHECK(got->run_id == 42);
-  CHECK(std::string(got->scenario_path) == "/work/deploy/scenarios/paper.yaml");
+  CHECK(std::string(got->scenario_path) == "/opt/shoal/scenarios/paper.yaml");
   CHECK(reader.TakeOne(got) == 0);
   std::this_thread::sleep_for(100ms);
   CHECK(volatile_reader.TakeOne(got) == 0);
