@@ -13,22 +13,38 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SHOAL_BUILD_DIR:-$here/build}"
 cd "$here"
 
-# The files under version control (or, outside a git checkout, on disk).
+# The files under version control (or, outside a git checkout of this tree,
+# on disk, leaving out build folders).
 files() {
-  if git -C "$here" rev-parse --is-inside-work-tree >/dev/null 2>&1; then
+  if [ "$(git -C "$here" rev-parse --show-toplevel 2>/dev/null)" = "$here" ]; then
     git -C "$here" ls-files -- "$@"
   else
     local p
-    for p in "$@"; do find . -path ./build -prune -o -path "./$p" -type f -print; done | sed 's|^\./||'
+    for p in "$@"; do
+      find . \( -name 'build*' -o -name .git \) -prune -o -path "./$p" -type f -print
+    done | sed 's|^\./||'
+  fi
+}
+# Exits naming what is missing when a list came out empty (the tools would
+# read standard input instead).
+need() {
+  if [ "$2" -eq 0 ]; then
+    echo "lint: no $1 found under $here" >&2
+    exit 1
   fi
 }
 
 mapfile -t cxx < <(files '*.cpp' '*.hpp' '*.c' '*.h')
+need "C or C++ sources" "${#cxx[@]}"
 echo "lint: clang-format on ${#cxx[@]} files"
 format_log="$(mktemp)"
 if ! clang-format --dry-run --Werror "${cxx[@]}" 2>"$format_log"; then
-  grep -o '^[^:]*:[0-9]*:[0-9]*: error' "$format_log" | cut -d: -f1 | sort -u |
-    sed 's/^/lint: not formatted: /' >&2
+  if grep -q '^[^:]*:[0-9]*:[0-9]*: error' "$format_log"; then
+    grep -o '^[^:]*:[0-9]*:[0-9]*: error' "$format_log" | cut -d: -f1 | sort -u |
+      sed 's/^/lint: not formatted: /' >&2
+  else
+    cat "$format_log" >&2  # clang-format itself failed: say why
+  fi
   rm -f "$format_log"
   echo "lint: run clang-format -i on those files" >&2
   exit 1
@@ -36,6 +52,7 @@ fi
 rm -f "$format_log"
 
 mapfile -t py < <(files '*.py')
+need "Python files" "${#py[@]}"
 echo "lint: pyflakes on ${#py[@]} files"
 pyflakes3 "${py[@]}"
 
@@ -44,6 +61,7 @@ if [ ! -f "$build/compile_commands.json" ]; then
   exit 1
 fi
 mapfile -t tidy < <(files 'common/*.cpp')
+need "sources in common/" "${#tidy[@]}"
 echo "lint: clang-tidy on ${#tidy[@]} files of common/"
 log="$(mktemp)"
 trap 'rm -f "$log"' EXIT

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: installs the Debian packages, builds shoal (warnings
-# as errors), runs the lint gate (deploy/lint.sh) and runs every test with ctest — Catch2 unit tests, the figures script's tests and the
+# as errors), runs the lint gate (deploy/lint.sh) and runs every test with
+# ctest — Catch2 unit tests, the figures script's tests and the
 # multi-process system tests (real processes over Cyclone DDS on loopback,
 # each on its own domain; container swarms with podman-compose; emulated hosts
 # in network namespaces). Extra arguments go to ctest, e.g. -L system.

@@ -493,7 +493,6 @@ void SupervisorNode::TakeTelemetry() {
     row.t_s = report_.t_s;
     row.id = t->drone_id;
     row.out = report_.out;
-    if (!r.rows[it->second]) ++r.n_rows;
     r.rows[it->second] = row;
   }
 }

@@ -59,7 +59,6 @@ class SupervisorNode {
     bool has_truth = false;
     std::vector<dds::TruthRecord> truth;  // by scenario index
     std::vector<std::optional<TelemetryRow>> rows;
-    int n_rows = 0;
   };
 
   void Event(const std::string& what);
@@ -80,7 +79,8 @@ class SupervisorNode {
   bool FromItsDrone(dds::DroneSenders& senders, const dds_sample_info_t& info,
                     std::int32_t drone_id, const char* what);
   void TakeStatus();
-  /// Writes out every complete (or stale) pending step; `all`: every one.
+  /// Writes out every pending step no longer waited for (StepJoin); `all`:
+  /// every one.
   /// Then tells how far the recording is (ReportRecorded).
   void Flush(bool all);
   /// Whether a sample of this pending step may still come (StepJoin).

@@ -21,9 +21,11 @@
 //   FromIdl ignores them (the reader's partition selects the drone; the
 //   caller checks run_id).
 //
-// Neither function allocates once `out` holds sequence buffers of the full
-// IDL bounds (ToIdl reserves them on its first call; a Sample<> or
-// SampleBuffer<> frees them), and neither throws.
+// The Measurement pair does not allocate once `out` holds sequence buffers of
+// the full IDL bounds (ToIdl reserves them on its first call; a Sample<> or
+// SampleBuffer<> frees them), and neither throws; the same holds for the
+// records below except FromIdl of a GroundTruth, which resizes its vector
+// (only when the run has more vehicles than it held).
 
 #include <cmath>
 #include <cstdint>

@@ -33,7 +33,7 @@ ConvertStatus ToIdl(std::span<const TruthRecord> vehicles, std::uint64_t step, d
   std::size_t n = vehicles.size();
   if (n > static_cast<std::size_t>(shoal_MAX_VEHICLES)) {
     n = shoal_MAX_VEHICLES;
-    status = ConvertStatus::kTooManyElements;
+    if (status == ConvertStatus::kOk) status = ConvertStatus::kTooManyElements;  // the first wins
   }
   shoal_VehicleTruth* v = ReserveSequence(out.vehicles, shoal_MAX_VEHICLES);
   if (v == nullptr) {

@@ -19,7 +19,7 @@ struct CommandWatchdogConfig {
   bool realtime = false;
   double control_period_s = 0.01;
   double thrust_timeout_s = 0.5;  ///< realtime: silence before zero thrust (s)
-  int lost_after_misses = 50;     ///< lockstep: misses in a row before the drone is lost
+  int lost_after_misses = 3;      ///< lockstep: misses in a row before the drone is lost
 };
 
 class CommandWatchdog {
@@ -33,7 +33,7 @@ class CommandWatchdog {
     bool zero_thrust = false;    ///< realtime: silent past the time-out, from now on
     bool tell_timeout = false;   ///< that time-out is one to tell
     bool lost = false;           ///< lockstep: too many in a row, the drone is lost
-    bool answers_again = false;  ///< realtime: it answered after a told time-out
+    bool answers_again = false;  ///< realtime: answered after one of the first time-outs (tell it)
     int misses_in_a_row = 0;     ///< including this one (before a reset by an answer)
     double silent_s = 0.0;       ///< misses_in_a_row × period
     int timeouts = 0;            ///< realtime time-outs in this run so far

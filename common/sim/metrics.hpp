@@ -169,8 +169,6 @@ class RunMetrics {
   bool any_steady_sample_ = false;
   double min_wall_ = 1e300, min_wall_t_ = 0;
   int min_wall_id_ = 0;
-  double rms_sum_ = 0.0;
-  long rms_n_ = 0;
   std::vector<std::pair<double, double>>
       steady_errors_;  // (t, max |err|), for rms after convergence
   bool has_latency_ = false;

@@ -4,8 +4,10 @@
 
 namespace shoal {
 
-StepJoin::StepJoin(std::size_t drones, std::int64_t wait_ns, std::uint64_t reorder_slack)
+StepJoin::StepJoin(std::size_t drones, std::int64_t wait_ns, std::uint64_t reorder_slack,
+                   std::int64_t first_wait_ns)
     : wait_ns_(std::max<std::int64_t>(wait_ns, 0)),
+      first_wait_ns_(std::max(first_wait_ns < 0 ? 4 * wait_ns_ : first_wait_ns, wait_ns_)),
       slack_(std::max<std::uint64_t>(reorder_slack, 1)),
       drones_(drones) {}
 
@@ -16,7 +18,7 @@ void StepJoin::Start(std::int64_t now_ns) noexcept {
   }
 }
 
-void StepJoin::Note(Stream& s, std::uint64_t step, std::int64_t now_ns) const noexcept {
+void StepJoin::Note(Stream& s, std::uint64_t step, std::int64_t now_ns) noexcept {
   s.newest = s.heard ? std::max(s.newest, step) : step;
   s.heard = true;
   s.last_ns = std::max(s.last_ns, now_ns);
@@ -35,7 +37,7 @@ bool StepJoin::Passed(const Stream& s, std::uint64_t step) const noexcept {
 }
 
 bool StepJoin::Silent(const Stream& s, std::int64_t now_ns) const noexcept {
-  return now_ns - s.last_ns > wait_ns_;
+  return now_ns - s.last_ns > (s.heard ? wait_ns_ : first_wait_ns_);
 }
 
 bool StepJoin::ExpectTruth(std::uint64_t step, std::int64_t now_ns) const noexcept {

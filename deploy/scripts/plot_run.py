@@ -11,7 +11,8 @@ Reads, from RUN_DIR:
   the leader's formation_scale, detour flag and mode bits); newer runs add
   z (depth, m, down), phi, theta (roll, pitch, rad), w (heave, m/s), tau_z,
   tau_applied_z and e_z at the end (zeros for the 3-DOF model) -- all seven
-  or none;
+  or none -- and after them the obstacle-repulsion term u_oa_x, u_oa_y,
+  u_oa_n (all three or none);
 * scene.json -- waypoints, obstacles (centre, radius and, optionally, a drift
   velocity [vx, vy] in m/s NED: the centre at time t is centre + t*velocity),
   passages, vehicles (id, leader, nominal offset delta_i, optional
@@ -49,7 +50,8 @@ and writes into RUN_DIR:
 5. obstacle_distance distance of each drone to each obstacle surface, a
                      drifting obstacle's centre taken at each sample time
                      (Fig. A3), only if the scene has obstacles;
-6. control_terms     per drone, norms of u_c, u_nn, u_r, u_ca and the command,
+6. control_terms     per drone, norms of u_c, u_nn, u_r, u_ca, u_oa (when
+                     recorded) and the command,
                      and c_i, |W_i|, S_i (adaptation stays bounded);
 7. attitude          per drone, the heading error e_psi, the yaw rate r and
                      the share of each second with some horizontal thrust

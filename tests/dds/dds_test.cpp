@@ -1190,6 +1190,11 @@ TEST_CASE("GroundTruth adapters: domain -> IDL -> domain is exact, 64 vehicles a
   std::vector<dds::TruthRecord> many(shoal_MAX_VEHICLES + 1);
   CHECK(dds::ToIdl(many, 1, 0.01, 9, *idl) == dds::ConvertStatus::kTooManyElements);
   CHECK(idl->vehicles._length == shoal_MAX_VEHICLES);
+  dds::FromIdl(*idl, back);
+  CHECK(back.size() == shoal_MAX_VEHICLES);
+  // Both wrong: the first (the time) is said.
+  CHECK(dds::ToIdl(many, 1, std::numeric_limits<double>::quiet_NaN(), 9, *idl) ==
+        dds::ConvertStatus::kBadTime);
   CHECK(dds::ToIdl(vehicles, 1, std::numeric_limits<double>::infinity(), 9, *idl) ==
         dds::ConvertStatus::kBadTime);
   CHECK(idl->stamp_ns == 0);
@@ -1235,6 +1240,7 @@ TEST_CASE("AcousticOut adapters: the sender, send time and scale come through", 
   CHECK(idl.run_id == 8);
   CHECK(idl.step == 1234);
   CHECK(idl.sent_ns == 12345678901LL);
+  CHECK(idl.stamp_ns == idl.sent_ns);  // written when handed to the modem
   AcousticMessage back;
   dds::FromIdl(idl, back);
   CHECK(back.from == 3);

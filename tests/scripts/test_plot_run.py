@@ -423,6 +423,28 @@ class PlotRunNewKeysTest(unittest.TestCase):
         write_run(self.run_dir, header=HEADER + ["z", "phi"], rows=rows)
         self.assert_fails_naming("telemetry.csv", "theta")
 
+    def test_obstacle_repulsion_term_is_drawn_when_recorded(self):
+        oa = ["u_oa_x", "u_oa_y", "u_oa_n"]
+        rows = [row + [3.0 * row[2], 4.0 * row[2], 0.0] for row in with_depth(telemetry_rows())]
+        write_run(self.run_dir, header=HEADER + list(DEPTH_COLUMNS) + oa, rows=rows)
+        self.make_figures()
+        self.assertIn(r"$\|u_{oa}\|$", self.legend_texts("control_terms"))
+        lines = [line for ax in self.figures["control_terms"].axes for line in ax.get_lines()
+                 if line.get_label() == r"$\|u_{oa}\|$"]
+        self.assertEqual(len(lines), len({row[2] for row in rows}))  # one per drone
+        # The first row of panels is drone 1: |(3, 4, 0)| = 5 at every sample.
+        np.testing.assert_allclose(np.asarray(lines[0].get_ydata(), dtype=float), 5.0)
+        # Older runs, without the columns: the term is left out, nothing fails.
+        write_run(self.run_dir, header=HEADER + list(DEPTH_COLUMNS),
+                  rows=with_depth(telemetry_rows()))
+        self.make_figures()
+        self.assertNotIn(r"$\|u_{oa}\|$", self.legend_texts("control_terms"))
+
+    def test_some_repulsion_columns_only_fails_naming_telemetry(self):
+        rows = [row + [1.0] for row in with_depth(telemetry_rows()[:30])]
+        write_run(self.run_dir, header=HEADER + list(DEPTH_COLUMNS) + ["u_oa_x"], rows=rows)
+        self.assert_fails_naming("telemetry.csv", "u_oa_y")
+
     def test_non_numeric_depth_fails_naming_telemetry(self):
         rows = with_depth(telemetry_rows()[:30])
         rows[4][len(HEADER)] = "deep"

@@ -494,7 +494,7 @@ TEST_CASE("telemetry.csv of a 6-DOF run: z and the heave columns are the loop's"
 
 // ---- the recorded terms add up to the command ----
 
-TEST_CASE("telemetry: the recorded terms add up to the command, obstacle repulsion included",
+TEST_CASE("telemetry: a row's terms add up to its command, obstacle repulsion included",
           "[telemetry]") {
   // The obstacle mission without its detour, with the drones' own repulsion
   // on: they pass close to the obstacle, so u_oa is at work.

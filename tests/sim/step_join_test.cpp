@@ -16,13 +16,21 @@ constexpr std::int64_t kWait = 2 * kS;
 
 }  // namespace
 
-TEST_CASE("step join: nothing heard yet is waited for until the wait has passed", "[step_join]") {
+TEST_CASE("step join: nothing heard yet is waited for until the first wait has passed",
+          "[step_join]") {
   StepJoin j(3, kWait);
+  CHECK(j.first_wait_ns() == 4 * kWait);  // the default
   j.Start(10 * kS);
   CHECK(j.ExpectTruth(0, 10 * kS));
   CHECK(j.ExpectRow(0, 0, false, 10 * kS));
-  CHECK(j.ExpectRow(2, 0, false, 12 * kS));  // exactly the wait: still expected
-  CHECK_FALSE(j.ExpectRow(2, 0, false, 12 * kS + 1));
+  CHECK(j.ExpectRow(2, 0, false, 18 * kS));  // exactly the first wait: still expected
+  CHECK_FALSE(j.ExpectRow(2, 0, false, 18 * kS + 1));
+  // Once heard, the plain wait applies.
+  j.Telemetry(2, 0, 20 * kS);
+  CHECK(j.ExpectRow(2, 1, false, 22 * kS));
+  CHECK_FALSE(j.ExpectRow(2, 1, false, 22 * kS + 1));
+  // A first wait shorter than the wait is raised to it.
+  CHECK(StepJoin(1, kWait, 50, kS).first_wait_ns() == kWait);
   // The truth is never given up before a later step of it arrived: a plant
   // that only stalls is waited for.
   CHECK(j.ExpectTruth(0, 100 * kS));
@@ -47,8 +55,7 @@ TEST_CASE("step join: a replay still arriving is waited for, however old its ste
   CHECK(j.ExpectRow(1, 10, false, last + kWait));
   // Then it falls silent: given up after the wait.
   CHECK_FALSE(j.ExpectRow(1, 10, false, last + kWait + 1));
-  // Drone 0 was heard at t0 only: given up too, but only for the steps it
-  // has not sent.
+  // Drone 0 was heard at t0 only: given up too.
   CHECK_FALSE(j.ExpectRow(0, 1501, false, t0 + kWait + 1));
 }
 

@@ -304,6 +304,7 @@ class Failsafes(ShoalTestCase):
         used = {d["id"]: d["measurements"] for d in s["drones"]}
         for i, r in rows.items():
             steps = [int(x["step"]) for x in r if x["mode"] != "256"]
+            self.assertTrue(steps, f"drone {i}: no telemetry recorded at all")
             print(f"killed supervisor: drone {i} recorded from step {min(steps)}, "
                   f"{used[i]} measurements used, {len(steps)} recorded")
             self.assertLess(min(steps), s["attached_at_step"] - 400, f"drone {i}")
