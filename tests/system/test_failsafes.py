@@ -191,8 +191,11 @@ class Failsafes(ShoalTestCase):
         # The formation goes on: drone 2 tracks the reference at its own
         # offset (small consensus error), drone 3 keeps its side to drone 2.
         rows = rows_by_id(run)
-        late = [r for r in rows[2] if float(r["t_s"]) > 190.0]
-        self.assertTrue(late)
+        # (A realtime drone not scheduled in time skips a step: that row is
+        # the truth alone, mode 256, and carries no controller state.)
+        late_all = [r for r in rows[2] if float(r["t_s"]) > 190.0]
+        late = [r for r in late_all if r["mode"] != "256"]
+        self.assertGreater(len(late), 0.9 * len(late_all), "drone 2's telemetry is missing")
         worst_e = max(math.hypot(float(r["e_x"]), float(r["e_y"])) for r in late)
         print(f"killed leader: drone 2's consensus error over the last 30 s <= {worst_e:.3f} m")
         self.assertLess(worst_e, 0.5)
