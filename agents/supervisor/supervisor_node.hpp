@@ -15,10 +15,13 @@
 #include "dds/adapters.hpp"
 #include "dds/rejects.hpp"
 #include "dds/shoal_dds.hpp"
+#include "dds/status_adapters.hpp"
+#include "run_recorder.hpp"
 #include "scenario/scenario.hpp"
+#include "sim/fleet_monitor.hpp"
 #include "sim/metrics.hpp"
-#include "sim/step_join.hpp"
-#include "sim/telemetry.hpp"
+#include "sim/run_status.hpp"
+#include "sim/verdict.hpp"
 
 namespace shoal::app {
 
@@ -55,23 +58,29 @@ class SupervisorNode {
   void Wake();
 
  private:
-  struct StepRecord {
-    bool has_truth = false;
-    std::vector<dds::TruthRecord> truth;  // by scenario index
-    std::vector<std::optional<TelemetryRow>> rows;
+  /// What the supervisor knows of the plant, from its statuses and liveliness.
+  struct PlantView {
+    std::optional<PlantStatusReport> status;  ///< its last status in this run
+    bool seen = false;                        ///< seen idle or in another run
+    bool done = false, error = false;
+    bool interrupted = false;  ///< it reported INTERRUPTED
+    std::int64_t lost_ns = 0;  ///< wall clock its liveliness was lost (0: alive)
+    std::string detail;        ///< why it failed
+  };
+  struct InputCounts {
+    std::uint64_t measurements = 0, foreign = 0, rejected = 0;  // as the drone last reported them
   };
 
   void Event(const std::string& what);
+  double RunTime() const;
   bool WaitReady();
+  /// Why the run cannot start yet ("" when it can), for the time-out message.
+  std::string NotReadyYet() const;
   /// --attach: waits for the plant's status of a run in progress, takes its
   /// run id and repeats its START (so late joiners still find the run).
   bool WaitAttach();
-  void WriteRunControl(shoal_RunCommand command);
-  /// A drone's process is gone (its status writer lost liveliness).
-  void DroneLost(int id);
-  /// Arms a drone that rejoined once it reports fresh data (faults.rearm).
-  void MaybeArm(const shoal_DroneStatus& s);
-  void Record();
+  void WriteRunControl(RunCommand command);
+  void SendArm(const ArmOrder& a);
   void TakeTruth();
   void TakeTelemetry();
   /// Whether a sample carrying `drone_id` was written in that drone's
@@ -79,27 +88,39 @@ class SupervisorNode {
   bool FromItsDrone(dds::DroneSenders& senders, const dds_sample_info_t& info,
                     std::int32_t drone_id, const char* what);
   void TakeStatus();
-  /// Writes out every pending step no longer waited for (StepJoin); `all`:
-  /// every one.
-  /// Then tells how far the recording is (ReportRecorded).
+  void TakeDroneStatus();
+  void TakePlantStatus();
+  void OnPlantStatus(const PlantStatusReport& s);
+  /// Writes the steps no longer waited for, then tells how far it is.
   void Flush(bool all);
-  /// Whether a sample of this pending step may still come (StepJoin).
-  bool Waiting(std::uint64_t step, const StepRecord& r) const;
   /// RecorderStatus: every kReportEverySteps recorded steps, or `now`. In
   /// lockstep the plant keeps within half the writers' history of it.
   void ReportRecorded(bool now);
-  void Emit(std::uint64_t step, StepRecord& r);
   void Progress(bool final_line);
+  /// The loop of a started run; returns how it ended.
+  int Record();
+  /// Drains what the plant wrote before DONE (a short grace period).
+  void Drain();
+  /// The drones react to a lost plant within the same lease: waits (at most
+  /// one second) for their failsafe states before the run ends.
+  void AwaitFailsafes();
   int Finish(int code, const std::string& reason);
-  StepRecord& At(std::uint64_t step);
+  /// summary.json without the verdict: the metrics and what the transport,
+  /// the fleet and the plant reported.
+  nlohmann::json Summarize();
+  void AddDelivery(nlohmann::json& s) const;
+  void AddFaults(nlohmann::json& s) const;
+  Verdict Judge(int code, const std::string& reason, const nlohmann::json& s) const;
+  void DrawFigures();
 
   SupervisorOptions opt_;
   Scenario scenario_;
   std::uint64_t run_id_;
   std::string out_dir_;
   std::ofstream events_;
-  std::unique_ptr<TelemetryWriter> csv_;
   RunMetrics metrics_;
+  FleetMonitor fleet_;
+  std::unique_ptr<RunRecorder> recorder_;
 
   dds::Participant participant_;
   dds::Topic<shoal_GroundTruth> t_truth_;
@@ -114,62 +135,31 @@ class SupervisorNode {
   dds::Reader<shoal_DroneStatus> dstatus_;
   dds::Reader<shoal_PlantStatus> pstatus_;
   dds::Writer<shoal_RunControl> rc_;
-  dds::Writer<shoal_RecorderStatus> recorder_;  // how far this recorder has written
+  dds::Writer<shoal_RecorderStatus> recorder_status_;  // how far this recorder has written
   dds::DroneSenders tel_senders_{tel_.handle()}, dstatus_senders_{dstatus_.handle()};
   dds::WaitSet waitset_;
   dds::ReadCondition truth_cond_, tel_cond_, dstatus_cond_, pstatus_cond_;
 
   std::atomic<bool> stop_{false};
-  std::map<int, int> index_of_;  // drone id -> scenario index
-  std::string not_ready_;        // why WaitReady gave up
-  std::set<int> busy_;           // drones seen running another run
-  bool plant_seen_ = false;      // the plant was seen idle or in another run
-  struct InputCounts {
-    std::uint64_t measurements = 0, foreign = 0, rejected = 0;  // as the drone last reported them
-  };
+  std::map<int, int> index_of_;      // drone id -> scenario index
+  std::string not_ready_;            // why WaitReady gave up
   std::vector<InputCounts> inputs_;  // by scenario index
-  std::map<int, shoal_DroneState> drone_state_;
-  std::map<int, std::string> drone_detail_;  // last status detail per drone
-  std::optional<shoal_PlantStatus> plant_;
-  bool plant_done_ = false, plant_error_ = false;
-  bool plant_interrupted_ = false;  // the plant reported PLANT_INTERRUPTED
-  std::int64_t plant_lost_ns_ = 0;  // wall clock its liveliness was lost (0: alive)
-  std::string plant_detail_;
-  std::map<std::uint64_t, StepRecord> pending_;
-  StepJoin join_;                // when a pending step is written
-  dds::TelemetryReport report_;  // the telemetry sample being taken
-  std::uint64_t next_emit_ = 0;
-  bool any_emitted_ = false;          // a step was written or counted (gaps count from there)
-  std::uint64_t reported_steps_ = 0;  // next_emit_ as last told in RecorderStatus
+  PlantView plant_;
+  std::vector<dds::TruthRecord> truth_scratch_;  // the truth sample being taken
+  dds::TelemetryReport report_;                  // the telemetry sample being taken
+  DroneStatusReport drone_status_;               // the status sample being taken
+  std::uint64_t reported_steps_ = 0;             // recorded steps as last told in RecorderStatus
   bool reported_any_ = false;
-  std::uint64_t last_truth_step_ = 0;
-  bool any_truth_ = false;
-  long telemetry_gaps_ = 0, truth_gaps_ = 0;
   dds::RejectCounts rejects_;  // telemetry and status refused (wrong sender, malformed)
-  std::vector<DroneSample> samples_;
-  int leader_index_ = 0;
-  int leader_mode_ = 0;
-  double leader_scale_ = 1.0;
-  bool leader_detour_ = false;
   std::int64_t wall_start_ns_ = 0;
-  std::int64_t last_truth_wall_ns_ = 0;
-  std::set<int> failsafe_reported_;
 
-  // Faults: events with their times, the drones lost, hand-overs, re-arms.
   struct EventRecord {
     double t_s, wall_s;
     std::string what;
   };
   std::vector<EventRecord> event_log_;
   std::int64_t created_ns_ = 0;  // wall clock the supervisor started: the events' origin
-  std::vector<int> lost_;        // ascending
-  std::map<int, std::uint64_t> incarnation_;        // drone id -> its process's incarnation
-  std::map<int, std::uint64_t> armed_incarnation_;  // the incarnation last armed
-  int leading_ = 0;                                 // who leads, as the supervisor knows it
-  long rejoins_ = 0, handovers_ = 0;
-  long returns_ = 0;  // drones lost then heard again from the same process
-  bool degraded_ = false;
-  bool started_ = false, stop_sent_ = false;
+  bool started_ = false;
   std::uint64_t attached_at_step_ = 0;
   dds::Topic<shoal_ArmCommand> t_arm_;  // before its writers: deleted after them
   std::vector<std::unique_ptr<dds::Publisher>> arm_pubs_;

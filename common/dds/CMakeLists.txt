@@ -11,6 +11,7 @@ find_library(SHOAL_DDS_SECURITY_AUTH dds_security_auth
 add_library(shoal_dds STATIC
   adapters.cpp
   record_adapters.cpp
+  status_adapters.cpp
   error.cpp
   participant.cpp
   qos.cpp
@@ -22,7 +23,7 @@ add_library(shoal_dds STATIC
 )
 target_include_directories(shoal_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)
 # shoal_control: the domain types the adapters convert (control/measurement.hpp).
-target_link_libraries(shoal_dds PUBLIC CycloneDDS::ddsc shoal_idl shoal_control Threads::Threads
+target_link_libraries(shoal_dds PUBLIC CycloneDDS::ddsc shoal_idl shoal_control shoal_sim Threads::Threads
                                  PRIVATE OpenSSL::Crypto)
 if(SHOAL_DDS_SECURITY_AUTH)
   get_filename_component(shoal_security_dir "${SHOAL_DDS_SECURITY_AUTH}" DIRECTORY)

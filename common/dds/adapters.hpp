@@ -50,6 +50,7 @@ enum class ConvertStatus {
   kBadTime,          ///< a time was not finite or beyond +-292 years in ns (stamp written as 0)
   kTooManyElements,  ///< a count exceeded its capacity (truncated to the capacity)
   kNoMemory,         ///< a sequence buffer could not be allocated (sequence left empty)
+  kOutOfRange,       ///< an enumerator outside its IDL enum (the field keeps its default)
 };
 
 /// stamp_ns = llround(t_s * 1e9); `ok` is cleared (and 0 returned) when t_s
