@@ -6,6 +6,6 @@ target_link_libraries(shoal-sim PRIVATE shoal_sim CLI11::CLI11 spdlog::spdlog)
 shoal_target_defaults(shoal-sim)
 
 # shoal-plant: the world behind DDS.
-add_executable(shoal-plant plant_main.cpp plant_node.cpp)
+add_executable(shoal-plant plant_main.cpp plant_node.cpp plant_step.cpp)
 target_link_libraries(shoal-plant PRIVATE shoal_sim shoal_dds shoal_app)
 shoal_target_defaults(shoal-plant)

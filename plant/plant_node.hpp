@@ -13,8 +13,10 @@
 #include "dds/recorder_window.hpp"
 #include "dds/rejects.hpp"
 #include "dds/shoal_dds.hpp"
+#include "dds/status_adapters.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/command_watchdog.hpp"
+#include "sim/loop_timing.hpp"
 #include "sim/world.hpp"
 
 namespace shoal::app {
@@ -70,10 +72,25 @@ class PlantNode {
     std::int64_t published_wall_ns = 0;
   };
 
-  bool Configure(const shoal_RunControl& rc);
+  bool Configure(const RunOrder& rc);
+  /// Handshake: every drone's Measurement reader, every drone's command
+  /// writer and the supervisor's GroundTruth reader must have matched before
+  /// the first (volatile) sample is written. False when the supervisor
+  /// stopped the run or the time-out passed (the plant says who is missing).
+  bool WaitMatched();
   bool WaitForStart();
+  /// Takes the run control: whether STOP was said for this run (so far).
+  bool TakeStop();
+  /// Steps the world until the run's end, a STOP or a signal; t0: its start.
+  void Fly(std::int64_t t0);
+  /// After the run: stays until the supervisor says STOP (or the time-out),
+  /// so reliable samples still in flight are delivered before the writers go.
+  void Linger();
   void Step(bool realtime, std::int64_t window_end_wall_ns);
-  void TakeInputs(std::uint64_t step);
+  /// The drones' commands for step `step` (checked; held, zeroed or counted late).
+  void TakeCommands(std::uint64_t step);
+  /// The drones' acoustic messages, for the world's channel (checked).
+  void TakeAcoustic();
   /// Acts on the watchdog's outcome for an awaited drone at the end of step k.
   void Watch(Drone& d, std::uint64_t k, const CommandWatchdog::Outcome& o);
   /// A drone's process is gone (its command writer lost liveliness, or it
@@ -96,7 +113,7 @@ class PlantNode {
   bool FromItsDrone(dds::DroneSenders& senders, const dds_sample_info_t& info,
                     std::int32_t drone_id, const char* what);
   void PublishTruth();
-  void PublishStatus(shoal_PlantState state, const std::string& detail);
+  void PublishStatus(PlantState state, const std::string& detail);
   /// Counts drone `d` as answered for this step once its command and every
   /// acoustic message it says it sent are in (O(1): the step's wait checks a
   /// counter, not every drone, on each wake-up).
@@ -140,13 +157,13 @@ class PlantNode {
   long recorder_waits_ = 0;  // steps held back for the recorder in this run
   double recorder_wait_total_s_ = 0.0, recorder_wait_max_s_ = 0.0;
   dds::RejectCounts rejects_;
-  int active_leader_ = 0;     // the world's, as last reported
-  std::size_t answered_ = 0;  ///< drones answered in the current step (NoteAnswer)
-  std::size_t awaited_ = 0;   ///< drones the current step waits for
-  std::vector<double> latencies_us_;
-  std::vector<double> start_lateness_us_;  // realtime: step start - its schedule (us)
-  std::vector<double> scratch_;            // for quantiles, reserved at configuration
-  size_t status_latency_from_ = 0, status_lateness_from_ = 0;  // since the last RUNNING status
+  int active_leader_ = 0;                    // the world's, as last reported
+  std::size_t answered_ = 0;                 ///< drones answered in the current step (NoteAnswer)
+  std::size_t awaited_ = 0;                  ///< drones the current step waits for
+  LoopTiming timing_;                        // realtime: command latencies and step-start lateness
+  dds::Sample<shoal_RunControl> rc_sample_;  // the run control being taken
+  RunOrder order_;
+  RecorderProgress progress_;
   Measurement m_;
   dds::Sample<shoal_Measurement> wire_;
   dds::Sample<shoal_GroundTruth> truth_sample_;

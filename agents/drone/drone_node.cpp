@@ -18,8 +18,6 @@ constexpr dds_attach_t kMeasToken = 1;
 constexpr dds_attach_t kRunControlToken = 2;
 constexpr dds_attach_t kArmToken = 3;
 
-std::int64_t Ns(double seconds) { return std::llround(seconds * 1e9); }
-
 std::uint64_t NewIncarnation() {
   std::random_device rd;
   const std::uint64_t r =
@@ -68,26 +66,28 @@ void DroneNode::Wake() {
   waitset_.Wake();
 }
 
-void DroneNode::PublishStatus(shoal_DroneState state, const std::string& detail) {
+void DroneNode::PublishStatus(DroneState state, const std::string& detail) {
   state_ = state;
   if (&detail != &detail_) detail_ = detail;
   last_status_ns_ = WallNs();
+  DroneStatusReport r;
+  r.drone_id = opt_.id;
+  r.run_id = run_id_;
+  r.step = last_step_;
+  r.t_s = static_cast<double>(last_step_) * control_period_s_;
+  r.state = state;
+  r.detail = detail;
+  r.incarnation = incarnation_;
+  r.ready_to_arm = state == DroneState::kDisarmed && ready_to_arm_;
   shoal_DroneStatus s{};
-  s.drone_id = opt_.id;
-  s.run_id = run_id_;
-  s.step = last_step_;
-  s.stamp_ns = Ns(static_cast<double>(last_step_) * control_period_s_);
-  s.state = state;
-  s.incarnation = incarnation_;
-  s.ready_to_arm = state == shoal_DRONE_DISARMED && ready_to_arm_;
-  std::strncpy(s.detail, detail.c_str(), sizeof(s.detail) - 1);
+  dds::ToIdl(r, s);  // a detail over 64 characters is cut (it is for the logs)
   const dds_return_t rc = status_.Write(s);
   if (rc < 0) spdlog::warn("DroneStatus write failed: {}", dds::RetcodeText(rc));
 }
 
-void DroneNode::SetFlightState(shoal_DroneState state, const std::string& detail) {
+void DroneNode::SetFlightState(DroneState state, const std::string& detail) {
   if (state == state_) return;
-  if (state == shoal_DRONE_RUNNING) {
+  if (state == DroneState::kRunning) {
     spdlog::info("step {}: {}", last_step_, detail);
   } else {
     spdlog::warn("step {}: {}", last_step_, detail);
@@ -102,7 +102,7 @@ void DroneNode::NoteReject(dds::Reject reason, std::uint64_t step) {
   }
 }
 
-bool DroneNode::Configure(const shoal_RunControl& rc) {
+bool DroneNode::Configure(const RunOrder& rc) {
   run_id_ = rc.run_id;
   ctrl_.reset();
   acoustic_sent_ = 0;
@@ -112,7 +112,7 @@ bool DroneNode::Configure(const shoal_RunControl& rc) {
   fresh_since_s_ = -1.0;
   plant_lost_ = supervisor_lost_ = false;
   last_measurement_ns_ = idle_since_ns_ = 0;
-  realtime_ = rc.clock == shoal_CLOCK_REALTIME;
+  realtime_ = rc.clock == ClockMode::kRealtime;
   rate_factor_ = rc.rate_factor > 0.0 && std::isfinite(rc.rate_factor) ? rc.rate_factor : 1.0;
   try {
     const Scenario s = LoadScenario(rc.scenario_path);
@@ -122,7 +122,7 @@ bool DroneNode::Configure(const shoal_RunControl& rc) {
     faults_ = s.faults;
   } catch (const std::exception& e) {
     spdlog::error("run {:#x}: cannot configure: {}", run_id_, e.what());
-    PublishStatus(shoal_DRONE_FAILSAFE, std::string("configure failed: ") + e.what());
+    PublishStatus(DroneState::kFailsafe, std::string("configure failed: ") + e.what());
     return false;
   }
   // Handshake: the plant must read our commands and the supervisor our
@@ -135,7 +135,7 @@ bool DroneNode::Configure(const shoal_RunControl& rc) {
       !tel_.WaitForReaders(1, ns) || !meas_.WaitForWriters(1, ns)) {
     spdlog::error("run {:#x}: plant or supervisor did not match within {} s", run_id_,
                   opt_.match_timeout_s);
-    PublishStatus(shoal_DRONE_FAILSAFE, "plant or supervisor not found");
+    PublishStatus(DroneState::kFailsafe, "plant or supervisor not found");
     return false;
   }
   spdlog::info("run {:#x}: configured from {} ({}), ready", run_id_, rc.scenario_path,
@@ -143,10 +143,10 @@ bool DroneNode::Configure(const shoal_RunControl& rc) {
   return true;
 }
 
-void DroneNode::OnRunControl(const shoal_RunControl& rc) {
+void DroneNode::OnRunControl(const RunOrder& rc) {
   if (rc.run_id == 0) return;
   switch (rc.command) {
-    case shoal_RUN_CONFIGURE: {
+    case RunCommand::kConfigure: {
       if (rc.run_id == run_id_ && ctrl_) return;  // transient-local repeat
       if (InRun()) {
         if (rc.run_id != ignored_run_id_) {
@@ -155,38 +155,38 @@ void DroneNode::OnRunControl(const shoal_RunControl& rc) {
         }
         return;
       }
-      if (Configure(rc)) PublishStatus(shoal_DRONE_READY, "configured");
+      if (Configure(rc)) PublishStatus(DroneState::kReady, "configured");
       break;
     }
-    case shoal_RUN_START:
-      if (rc.run_id == run_id_ && ctrl_ && state_ == shoal_DRONE_READY) {
+    case RunCommand::kStart:
+      if (rc.run_id == run_id_ && ctrl_ && state_ == DroneState::kReady) {
         spdlog::info("run {:#x}: start", run_id_);
         started_ = armed_ = true;
-        PublishStatus(shoal_DRONE_RUNNING, "running");
+        PublishStatus(DroneState::kRunning, "running");
       } else if (rc.run_id != run_id_ && !InRun()) {
         // A run in progress (this process was restarted, or started late):
         // join it disarmed, with the controller's initial adaptive state.
         spdlog::info("run {:#x}: in progress, joining disarmed", rc.run_id);
         if (Configure(rc)) {
           started_ = true;
-          PublishStatus(shoal_DRONE_DISARMED, "joined the run in progress, disarmed");
+          PublishStatus(DroneState::kDisarmed, "joined the run in progress, disarmed");
         }
       }
       break;
-    case shoal_RUN_STOP:
+    case RunCommand::kStop:
       if (rc.run_id == run_id_) {
         spdlog::info(
             "run {:#x}: stop after step {}: {} measurements used, {} for other drones "
             "ignored, rejected: {}",
             run_id_, last_step_, measurements_, foreign_measurements_, rejects_.Text());
-        PublishStatus(shoal_DRONE_DONE, "stopped by the supervisor");
+        PublishStatus(DroneState::kDone, "stopped by the supervisor");
         done_ = true;
       }
       break;
   }
 }
 
-void DroneNode::OnArm(const shoal_ArmCommand& a) {
+void DroneNode::OnArm(const ArmOrder& a) {
   if (a.drone_id != opt_.id || a.run_id != run_id_ || a.incarnation != incarnation_ || !ctrl_) {
     return;  // another drone, run or process (an earlier incarnation's decision)
   }
@@ -201,7 +201,7 @@ void DroneNode::OnArm(const shoal_ArmCommand& a) {
     ready_to_arm_ = false;
     fresh_since_s_ = -1.0;
     CommandZero();
-    SetFlightState(shoal_DRONE_DISARMED, std::string("disarmed by the supervisor: ") + a.reason);
+    SetFlightState(DroneState::kDisarmed, std::string("disarmed by the supervisor: ") + a.reason);
   }
 }
 
@@ -234,7 +234,7 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
     // The plant writes only after START: the START sample is still in flight.
     started_ = armed_ = true;
     spdlog::info("run {:#x}: start", run_id_);  // (its first measurement came first)
-    PublishStatus(shoal_DRONE_RUNNING, "running");
+    PublishStatus(DroneState::kRunning, "running");
   }
   ++measurements_;
   const dds::ConvertStatus cs = dds::FromIdl(wire, control_period_s_, m_);
@@ -267,30 +267,30 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
     if (ready && arm_requested_) {
       armed_ = true;
       ctrl_->ResetAdaptation();
-      SetFlightState(shoal_DRONE_RUNNING, "armed by the supervisor");
-    } else if (ready != ready_to_arm_ || state_ != shoal_DRONE_DISARMED) {
+      SetFlightState(DroneState::kRunning, "armed by the supervisor");
+    } else if (ready != ready_to_arm_ || state_ != DroneState::kDisarmed) {
       ready_to_arm_ = ready;
-      PublishStatus(shoal_DRONE_DISARMED, ready ? "fresh data, ready to arm" : "disarmed");
+      PublishStatus(DroneState::kDisarmed, ready ? "fresh data, ready to arm" : "disarmed");
       spdlog::info("step {}: disarmed, {}", wire.step, ready ? "ready to arm" : "waiting for data");
     }
   } else if (stale) {
-    if (state_ != shoal_DRONE_STALE)
-      SetFlightState(shoal_DRONE_STALE,
+    if (state_ != DroneState::kStale)
+      SetFlightState(DroneState::kStale,
                      fmt::format("own-state data {:.3f} s old: zero thrust", out_.own_age_s));
-  } else if (fresh && state_ != shoal_DRONE_RUNNING) {
-    SetFlightState(shoal_DRONE_RUNNING,
-                   state_ == shoal_DRONE_FAILSAFE ? "the plant is back" : "fresh data again");
+  } else if (fresh && state_ != DroneState::kRunning) {
+    SetFlightState(DroneState::kRunning,
+                   state_ == DroneState::kFailsafe ? "the plant is back" : "fresh data again");
   }
   // Took over the lead (the leader was lost): said once, in the status.
-  if ((out_.mode & kModeSuccessor) && armed_ && state_ == shoal_DRONE_RUNNING &&
+  if ((out_.mode & kModeSuccessor) && armed_ && state_ == DroneState::kRunning &&
       drone_detail_leading_ != out_.active_leader) {
     drone_detail_leading_ = out_.active_leader;
     spdlog::warn("step {}: the leader is lost: drone {} takes over the reference", wire.step,
                  opt_.id);
-    PublishStatus(shoal_DRONE_RUNNING, "leading: took over the reference");
+    PublishStatus(DroneState::kRunning, "leading: took over the reference");
   }
 
-  const bool thrust = armed_ && fresh && state_ == shoal_DRONE_RUNNING;
+  const bool thrust = armed_ && fresh && state_ == DroneState::kRunning;
   if (out_.send_acoustic && thrust) {
     const AcousticMessage a{opt_.id, m_.t_s, out_.acoustic.formation_scale};
     dds::ToIdl(a, wire.step, opt_.id, run_id_, acoustic_sample_);
@@ -335,7 +335,7 @@ void DroneNode::Watch() {
       if (!alive && InRun() && !plant_lost_) {
         plant_lost_ = true;
         CommandZero();
-        SetFlightState(shoal_DRONE_FAILSAFE, "the plant lost liveliness: zero thrust");
+        SetFlightState(DroneState::kFailsafe, "the plant lost liveliness: zero thrust");
       } else if (alive && plant_lost_) {
         plant_lost_ = false;
         spdlog::info("the plant's writer is alive again");
@@ -369,25 +369,27 @@ void DroneNode::Watch() {
   // the plant waits, so data cannot age in run time (the own-state stamp
   // still can, through its channel; the plant's loss detection covers the rest).
   const bool last_step_done = steps_ > 0 && last_step_ + 1 >= steps_;  // the run is over
-  if (realtime_ && armed_ && state_ == shoal_DRONE_RUNNING && last_measurement_ns_ > 0 &&
+  if (realtime_ && armed_ && state_ == DroneState::kRunning && last_measurement_ns_ > 0 &&
       measurements_ > 0 && !last_step_done) {
     const double limit_s =
         faults_.stale_after_periods * control_period_s_ / std::min(rate_factor_, 1.0);
     const double age_s = static_cast<double>(WallNs() - last_measurement_ns_) * 1e-9;
     if (age_s > limit_s) {
       CommandZero();
-      SetFlightState(shoal_DRONE_STALE,
+      SetFlightState(DroneState::kStale,
                      fmt::format("no measurement for {:.3f} s: zero thrust", age_s));
     }
   }
 }
 
 int DroneNode::Run() {
-  PublishStatus(shoal_DRONE_STARTING, "waiting for run control");
+  PublishStatus(DroneState::kStarting, "waiting for run control");
   spdlog::info("drone {} up on domain {}, waiting for run control", opt_.id, opt_.domain);
   dds::Sample<shoal_RunControl> rc;
   dds::Sample<shoal_Measurement> m;
   dds::Sample<shoal_ArmCommand> arm;
+  RunOrder order;
+  ArmOrder arm_order;
   std::array<dds_attach_t, 4> fired{};
   while (!done_ && !stop_) {
     // While flying, wake at least once per control period (wall clock in
@@ -401,8 +403,18 @@ int DroneNode::Run() {
       spdlog::error("waitset: {}", dds::RetcodeText(n));
       return 1;
     }
-    while (rc_.TakeOne(rc) > 0) OnRunControl(*rc);
-    while (arm_.TakeOne(arm) > 0) OnArm(*arm);
+    while (rc_.TakeOne(rc) > 0) {
+      if (dds::FromIdl(*rc, order) == dds::ConvertStatus::kOk) {
+        OnRunControl(order);
+      } else {
+        spdlog::warn("RunControl of run {:#x} rejected: command {} or clock {} is not in the IDL",
+                     rc->run_id, static_cast<int>(rc->command), static_cast<int>(rc->clock));
+      }
+    }
+    while (arm_.TakeOne(arm) > 0) {
+      dds::FromIdl(*arm, arm_order);
+      OnArm(arm_order);
+    }
     while (!done_ && meas_.TakeOne(m) > 0) {
       if (OnMeasurement(*m)) last_measurement_ns_ = WallNs();
     }
@@ -420,14 +432,14 @@ int DroneNode::Run() {
             "run {:#x}: no measurement for {:.1f} s after step {}: plant or run gone, "
             "stopping",
             run_id_, idle_s, last_step_);
-        PublishStatus(shoal_DRONE_FAILSAFE, "no measurement, plant gone?");
+        PublishStatus(DroneState::kFailsafe, "no measurement, plant gone?");
         return 1;
       }
     }
   }
   if (stop_ && !done_) {
     spdlog::info("signal: stopping");
-    PublishStatus(shoal_DRONE_DONE, "interrupted");
+    PublishStatus(DroneState::kDone, "interrupted");
     return 130;
   }
   return exit_code_;

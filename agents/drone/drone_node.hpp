@@ -13,6 +13,7 @@
 #include "dds/adapters.hpp"
 #include "dds/rejects.hpp"
 #include "dds/shoal_dds.hpp"
+#include "dds/status_adapters.hpp"
 #include "scenario/scenario.hpp"
 
 namespace shoal::app {
@@ -52,25 +53,26 @@ class DroneNode {
   void Wake();
 
  private:
-  void OnRunControl(const shoal_RunControl& rc);
+  void OnRunControl(const RunOrder& rc);
   /// Loads the run's scenario and waits until the plant and the supervisor
   /// match; on failure reports FAILSAFE and returns false.
-  bool Configure(const shoal_RunControl& rc);
+  bool Configure(const RunOrder& rc);
   /// Whether the sample was this run's and this drone's (and was acted on).
   bool OnMeasurement(const shoal_Measurement& m);
-  void OnArm(const shoal_ArmCommand& a);
+  void OnArm(const ArmOrder& a);
   /// Zero thrust for the last step (valid = false: the plant applies it at once).
   void CommandZero();
   /// The state while flying: RUNNING, or the failsafe/disarmed state in force.
-  void SetFlightState(shoal_DroneState state, const std::string& detail);
+  void SetFlightState(DroneState state, const std::string& detail);
   /// Liveliness of the plant (Measurement writer) and the supervisor
   /// (RunControl writer), and the realtime stale timer.
   void Watch();
-  void PublishStatus(shoal_DroneState state, const std::string& detail);
+  void PublishStatus(DroneState state, const std::string& detail);
   void NoteReject(dds::Reject reason, std::uint64_t step);
   bool InRun() const {
-    return state_ == shoal_DRONE_RUNNING || state_ == shoal_DRONE_STALE ||
-           state_ == shoal_DRONE_DISARMED || (state_ == shoal_DRONE_FAILSAFE && ctrl_ && started_);
+    return state_ == DroneState::kRunning || state_ == DroneState::kStale ||
+           state_ == DroneState::kDisarmed ||
+           (state_ == DroneState::kFailsafe && ctrl_ && started_);
   }
 
   DroneOptions opt_;
@@ -115,7 +117,7 @@ class DroneNode {
   dds::RejectCounts rejects_;
   int drone_detail_leading_ = 0;  // the lead taken over, as last announced
   std::optional<OnboardController> ctrl_;
-  shoal_DroneState state_ = shoal_DRONE_STARTING;
+  DroneState state_ = DroneState::kStarting;
   std::uint64_t last_step_ = 0;
   std::uint32_t acoustic_sent_ = 0;
   // The outgoing samples, reused every step (no allocation in the loop).
