@@ -2,35 +2,17 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
-#include <atomic>
 #include <exception>
 #include <iostream>
 
-#include "app/process.hpp"
-#include "app/security_options.hpp"
+#include "app/node_main.hpp"
 #include "dds/shoal_dds.hpp"
 #include "plant_node.hpp"
 
-int main(int argc, char** argv) {
-  CLI::App app{
-      "shoal-plant: integrates every vehicle's dynamics, injects the disturbances, produces "
-      "each drone's Measurement and carries the acoustic channel. Configured and started by "
-      "shoal-supervisor."};
-  shoal::app::PlantOptions opt;
-  std::string level = "info";
-  int domain = 0;
-  double lease_ms = 500.0;
-  bool list_topics = false;
-  app.add_option("--domain", domain, "DDS domain id")
-      ->check(CLI::Range(0, 232))
-      ->capture_default_str();
-  app.add_option("--log-level", level, "trace, debug, info, warn, error, critical, off")
-      ->capture_default_str();
-  app.add_option("--lease-ms", lease_ms,
-                 "liveliness lease of every topic that has one (ms; the same on every process): a "
-                 "peer silent this long is lost")
-      ->check(CLI::Range(10.0, 60000.0))
-      ->capture_default_str();
+namespace {
+
+/// The plant's own flags.
+void AddPlantOptions(CLI::App& app, shoal::app::PlantOptions& opt) {
   app.add_option("--step-timeout-s", opt.step_timeout_s,
                  "lockstep: wall-clock wait for each drone's command before counting a miss")
       ->check(CLI::Range(0.001, 600.0))
@@ -57,43 +39,28 @@ int main(int argc, char** argv) {
                  "wait this long for every drone and the supervisor after CONFIGURE")
       ->check(CLI::Range(0.1, 3600.0))
       ->capture_default_str();
-  app.add_flag("--list-topics", list_topics, "print the topic table and exit");
-  shoal::app::SecurityOptions security;
-  shoal::app::AddSecurityOptions(app, security);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "shoal-plant: integrates every vehicle's dynamics, injects the disturbances, produces "
+      "each drone's Measurement and carries the acoustic channel. Configured and started by "
+      "shoal-supervisor."};
+  shoal::app::PlantOptions opt;
+  shoal::app::CommonOptions common;
+  shoal::app::AddCommonOptions(app, common);
+  AddPlantOptions(app, opt);
   CLI11_PARSE(app, argc, argv);
-  if (list_topics) {
+  if (common.list_topics) {
     std::cout << shoal::dds::TopicTable();
     return 0;
   }
-  try {
-    shoal::app::SetupLogging("plant", level);
-  } catch (const std::exception& e) {
-    std::cerr << "shoal-plant: " << e.what() << "\n";
-    return 2;
-  }
-  opt.domain = domain;
-  try {
-    opt.security = shoal::app::LoadSecurity(security, "plant");
-  } catch (const shoal::dds::SecurityError& e) {
-    spdlog::critical("DDS Security: {}", e.what());
-    return 2;
-  }
-  opt.liveliness_lease = static_cast<dds_duration_t>(lease_ms * 1e6);
-  try {
-    std::atomic<shoal::app::PlantNode*> node_ptr{nullptr};
-    std::atomic<bool> interrupted{false};
-    shoal::dds::SignalWatcher signals([&](int) {
-      interrupted = true;
-      if (auto* n = node_ptr.load()) n->Wake();
-    });
-    shoal::app::PlantNode node(opt);
-    node_ptr = &node;
-    if (interrupted) node.Wake();
-    const int rc = node.Run();
-    node_ptr = nullptr;
-    return rc;
-  } catch (const std::exception& e) {
-    spdlog::critical("{}", e.what());
-    return 1;
-  }
+  const auto start = shoal::app::Start("shoal-plant", "plant", "plant", common);
+  if (!start) return 2;
+  opt.domain = start->domain;
+  opt.liveliness_lease = start->liveliness_lease;
+  opt.security = start->security;
+  return shoal::app::RunNode<shoal::app::PlantNode>("shoal-plant", opt);
 }
