@@ -98,10 +98,45 @@ std::string RunMetrics::below_d_in_reason() const {
       below_d_in_.i, below_d_in_.j, below_d_in_.distance_m, below_d_in_.t_s, below_d_in_.d_in_m);
 }
 
+namespace {
+
+/// Distance between two vehicles (m): 3-D, the depth difference included.
+double PairDistance(const DroneSample& a, const DroneSample& b) {
+  const double dz = a.z - b.z;
+  return std::sqrt((a.eta.head<2>() - b.eta.head<2>()).squaredNorm() + dz * dz);
+}
+
+}  // namespace
+
 void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
   if (!divergence_.empty()) return;  // the run ended there; keep the numbers of before
   t_last_ = t;
   ++steps_;
+  CheckStates(t, x);
+  if (!divergence_.empty()) return;  // a non-finite state never reaches the numbers
+  const int leader = s_.LeaderId();
+  const double scale = TrackScale(t, x, leader);
+  const bool steady = Steady(t);
+  const PairErrors e = AddPairs(t, x, scale);
+  if (e.max_m > opt_.divergence_error_m) {
+    Diverge(t, fmt::format("a pair is {:.1f} m off its desired distance (limit {:.0f} m)", e.max_m,
+                           opt_.divergence_error_m));
+  }
+  AddTailError(t, steady, e);
+  JudgeShapeChange(t, steady, e);
+  TrackConvergence(t, steady, e);
+  for (size_t k = 0; k < x.size(); ++k) {
+    const DroneSample& d = x[k];
+    TrackObstacleClearance(t, d);
+    TrackWallClearance(t, d);
+    if (!d.valid) continue;
+    AddDroneFigures(t, d, drones_[k]);
+    if (d.id == leader) TrackDetour(t, d);
+  }
+}
+
+// Divergence of a state: not finite, or faster than max_speed_mps (m/s).
+void RunMetrics::CheckStates(double t, const std::vector<DroneSample>& x) {
   for (const DroneSample& d : x) {
     if (!d.eta.allFinite() || !d.nu.allFinite()) {
       Diverge(t, fmt::format("vehicle {} state is not finite", d.id));
@@ -110,133 +145,189 @@ void RunMetrics::Add(double t, const std::vector<DroneSample>& x) {
                              opt_.max_speed_mps));
     }
   }
-  if (!divergence_.empty()) return;  // a non-finite state never reaches the numbers
-  const int leader = s_.LeaderId();
+}
+
+// The formation scale (dimensionless, from the leader's sample; the last one
+// while the leader does not report) and when it last changed (s).
+double RunMetrics::TrackScale(double t, const std::vector<DroneSample>& x, int leader) {
   double scale = last_scale_;
   for (const DroneSample& d : x)
     if (d.id == leader && d.valid) scale = d.formation_scale;
   if (std::abs(scale - last_scale_) > 1e-12) last_change_t_ = t;
   last_scale_ = scale;
-  // Judged only once the scale and the shape have settled.
+  return scale;
+}
+
+// Whether the formation is judged at t: the scale and the shape have been
+// settled for settle_after_change_s (s).
+bool RunMetrics::Steady(double t) const {
   const FormationSchedule& delta = s_.schedule;
   const double shape_settled = t - std::max(last_change_t_, delta.LastChangeEnd(t));
-  const bool steady = !delta.InTransition(t) && shape_settled >= opt_.settle_after_change_s;
+  return !delta.InTransition(t) && shape_settled >= opt_.settle_after_change_s;
+}
 
+// Every pair's distance (m): the closest pair, collisions, the formation error
+// of the pairs that report, the margin to d_in and the spread in a passage.
+RunMetrics::PairErrors RunMetrics::AddPairs(double t, const std::vector<DroneSample>& x,
+                                            double scale) {
+  PairErrors e;
   size_t p = 0;
-  double max_err = 0.0, sum_sq = 0.0;
-  long judged = 0;  // pairs whose both drones report
   for (size_t a = 0; a < x.size(); ++a) {
     for (size_t b = a + 1; b < x.size(); ++b, ++p) {
       PairTrack& pt = pairs_[p];
-      const double dz = x[a].z - x[b].z;
-      const double d = std::sqrt((x[a].eta.head<2>() - x[b].eta.head<2>()).squaredNorm() + dz * dz);
-      if (d < min_pair_) {
-        min_pair_ = d;
-        min_pair_t_ = t;
-        min_i_ = pt.i;
-        min_j_ = pt.j;
-      }
-      const bool col = d < opt_.collision_distance_m;
-      if (col && !pt.in_collision) ++collisions_;
-      pt.in_collision = col;
+      const double d = PairDistance(x[a], x[b]);
+      TrackClosestPair(t, pt, d);
+      CountCollision(pt, d);
       // The formation is judged on the drones that still report: a dead or
       // lost drone drifts off, which is a miss (or a failsafe), not divergence.
-      if (x[a].valid && x[b].valid) {
-        const double ddz = s_.vehicles[static_cast<std::size_t>(pt.a)].depth_offset -
-                           s_.vehicles[static_cast<std::size_t>(pt.b)].depth_offset;
-        const double desired =
-            std::sqrt((delta.Offset(pt.a, t) - delta.Offset(pt.b, t)).squaredNorm() + ddz * ddz);
-        const double err = d - desired * scale;
-        max_err = std::max(max_err, std::abs(err));
-        const double d_in = s_.collision_avoidance.d_in * scale;
-        if (d - d_in < below_d_in_.margin_m) below_d_in_ = {d - d_in, d, d_in, t, pt.i, pt.j};
-        sum_sq += err * err;
-        ++judged;
-      }
-      for (const PassageSpec& ps : s_.passages) {
-        if (InsidePassage(ps, x[a].eta.head<2>()) && InsidePassage(ps, x[b].eta.head<2>())) {
-          pt.passage_min = std::min(pt.passage_min, d);
-          pt.passage_max = std::max(pt.passage_max, d);
-        }
-      }
+      if (x[a].valid && x[b].valid) AddPairError(t, pt, d, scale, e);
+      TrackPassageSpread(pt, d, x[a], x[b]);
     }
   }
-  if (max_err > opt_.divergence_error_m) {
-    Diverge(t, fmt::format("a pair is {:.1f} m off its desired distance (limit {:.0f} m)", max_err,
-                           opt_.divergence_error_m));
+  return e;
+}
+
+// The closest approach of any two vehicles (m), which pair and when (s).
+void RunMetrics::TrackClosestPair(double t, const PairTrack& pt, double d) {
+  if (d < min_pair_) {
+    min_pair_ = d;
+    min_pair_t_ = t;
+    min_i_ = pt.i;
+    min_j_ = pt.j;
   }
-  if (steady && t >= opt_.transient_s && judged > 0) {
-    tail_sum_sq_ += sum_sq;
-    tail_n_ += judged;
-    tail_max_ = std::max(tail_max_, max_err);
+}
+
+// Collisions: a pair closer than collision_distance_m (m), counted once per contact.
+void RunMetrics::CountCollision(PairTrack& pt, double d) {
+  const bool col = d < opt_.collision_distance_m;
+  if (col && !pt.in_collision) ++collisions_;
+  pt.in_collision = col;
+}
+
+// One reporting pair's error against its desired distance |δ_a(t) − δ_b(t)|·scale
+// (m, the depth offsets included), and its margin to d_in·scale (m).
+void RunMetrics::AddPairError(double t, const PairTrack& pt, double d, double scale,
+                              PairErrors& e) {
+  const FormationSchedule& delta = s_.schedule;
+  const double ddz = s_.vehicles[static_cast<std::size_t>(pt.a)].depth_offset -
+                     s_.vehicles[static_cast<std::size_t>(pt.b)].depth_offset;
+  const double desired =
+      std::sqrt((delta.Offset(pt.a, t) - delta.Offset(pt.b, t)).squaredNorm() + ddz * ddz);
+  const double err = d - desired * scale;
+  e.max_m = std::max(e.max_m, std::abs(err));
+  const double d_in = s_.collision_avoidance.d_in * scale;
+  if (d - d_in < below_d_in_.margin_m) below_d_in_ = {d - d_in, d, d_in, t, pt.i, pt.j};
+  e.sum_sq_m2 += err * err;
+  ++e.judged;
+}
+
+// A pair's smallest and largest distance (m) while both are inside one passage.
+void RunMetrics::TrackPassageSpread(PairTrack& pt, double d, const DroneSample& a,
+                                    const DroneSample& b) const {
+  for (const PassageSpec& ps : s_.passages) {
+    if (InsidePassage(ps, a.eta.head<2>()) && InsidePassage(ps, b.eta.head<2>())) {
+      pt.passage_min = std::min(pt.passage_min, d);
+      pt.passage_max = std::max(pt.passage_max, d);
+    }
   }
-  // The change in whose window [end, next change) this sample lies.
+}
+
+// Pair-distance error after the transient while steady (m²; its rms and max
+// in the summary), whether or not the formation ever converged.
+void RunMetrics::AddTailError(double t, bool steady, const PairErrors& e) {
+  if (steady && t >= opt_.transient_s && e.judged > 0) {
+    tail_sum_sq_ += e.sum_sq_m2;
+    tail_n_ += e.judged;
+    tail_max_ = std::max(tail_max_, e.max_m);
+  }
+}
+
+// Settling after a shape change: from when (s) the largest pair error stays
+// within convergence_tolerance_m, and that error (m), in the window
+// [end of the change, next change) this sample lies in.
+void RunMetrics::JudgeShapeChange(double t, bool steady, const PairErrors& e) {
   for (ChangeTrack& c : changes_) {
     if (t < c.end_s) break;
     if (&c != &changes_.back() && t >= (&c + 1)->at_s) continue;
-    if (!steady || judged == 0) break;
+    if (!steady || e.judged == 0) break;
     c.judged = true;
-    if (max_err > opt_.convergence_tolerance_m) {
+    if (e.max_m > opt_.convergence_tolerance_m) {
       c.good_since_t = -1.0;
     } else if (c.good_since_t < 0.0) {
       c.good_since_t = t;
     }
-    c.max_error_m = std::max(c.max_error_m, max_err);
+    c.max_error_m = std::max(c.max_error_m, e.max_m);
     break;
   }
-  if (steady && judged > 0) {
-    any_steady_sample_ = true;
-    if (max_err > opt_.convergence_tolerance_m) {
-      last_violation_t_ = t;
-      good_since_t_ = -1.0;
-    } else if (good_since_t_ < 0.0) {
-      good_since_t_ = t;
-    }
-    if (judged > 0) steady_errors_.emplace_back(t, sum_sq / static_cast<double>(judged));
-  }
+}
 
-  for (size_t k = 0; k < x.size(); ++k) {
-    const DroneSample& d = x[k];
-    for (const ObstacleSpec& ob : s_.obstacles) {
-      const double dist = (d.eta.head<2>() - ob.At(t)).norm() - ob.radius;
-      if (dist < min_obstacle_) {
-        min_obstacle_ = dist;
-        min_obstacle_t_ = t;
-        min_obstacle_id_ = d.id;
-      }
-    }
-    // Passage walls: solid from width/2 to width/2 + wall_thickness on each
-    // side, along the passage's length.
-    for (const PassageSpec& ps : s_.passages) {
-      const Vector2d axis = ps.end - ps.start;
-      const double len = axis.norm();
-      const Vector2d a = axis / len;
-      const Vector2d rel = d.eta.head<2>() - ps.start;
-      const double u = a.dot(rel), w = std::abs(a.x() * rel.y() - a.y() * rel.x());
-      if (u < 0.0 || u > len || w > 0.5 * ps.width + opt_.wall_thickness_m) continue;
-      const double clearance = 0.5 * ps.width - w;  // negative: inside a wall
-      if (clearance < min_wall_) {
-        min_wall_ = clearance;
-        min_wall_t_ = t;
-        min_wall_id_ = d.id;
-      }
-    }
-    if (!d.valid) continue;
-    DroneStats& st = drones_[k];
-    AddAttitude(t, d, st);
-    st.c = d.c;
-    st.w = d.w_norm;
-    st.s = d.s;
-    st.c_max = std::max(st.c_max, d.c);
-    st.w_max = std::max(st.w_max, d.w_norm);
-    st.s_max = std::max(st.s_max, d.s);
-    st.peak = st.peak.cwiseMax(d.tau_cmd.cwiseAbs());
-    if (t >= opt_.transient_s) st.peak_after = st.peak_after.cwiseMax(d.tau_cmd.cwiseAbs());
-    if (d.id == leader && d.detour_active) {
-      if (detour_start_ < 0) detour_start_ = t;
-      detour_end_ = t;
+// Convergence: the first steady sample (s) after which every pair stays
+// within convergence_tolerance_m, and the mean squared pair error (m²) of the
+// steady samples, for the rms after convergence.
+void RunMetrics::TrackConvergence(double t, bool steady, const PairErrors& e) {
+  if (!steady || e.judged == 0) return;
+  any_steady_sample_ = true;
+  if (e.max_m > opt_.convergence_tolerance_m) {
+    last_violation_t_ = t;
+    good_since_t_ = -1.0;
+  } else if (good_since_t_ < 0.0) {
+    good_since_t_ = t;
+  }
+  steady_errors_.emplace_back(t, e.sum_sq_m2 / static_cast<double>(e.judged));
+}
+
+// Clearance from the obstacles' surfaces (m): the smallest, whose and when (s).
+void RunMetrics::TrackObstacleClearance(double t, const DroneSample& d) {
+  for (const ObstacleSpec& ob : s_.obstacles) {
+    const double dist = (d.eta.head<2>() - ob.At(t)).norm() - ob.radius;
+    if (dist < min_obstacle_) {
+      min_obstacle_ = dist;
+      min_obstacle_t_ = t;
+      min_obstacle_id_ = d.id;
     }
   }
+}
+
+// Clearance from the passage walls (m, negative inside a wall): the smallest,
+// whose and when (s). The walls are solid from width/2 to width/2 +
+// wall_thickness on each side, along the passage's length.
+void RunMetrics::TrackWallClearance(double t, const DroneSample& d) {
+  for (const PassageSpec& ps : s_.passages) {
+    const Vector2d axis = ps.end - ps.start;
+    const double len = axis.norm();
+    const Vector2d a = axis / len;
+    const Vector2d rel = d.eta.head<2>() - ps.start;
+    const double u = a.dot(rel), w = std::abs(a.x() * rel.y() - a.y() * rel.x());
+    if (u < 0.0 || u > len || w > 0.5 * ps.width + opt_.wall_thickness_m) continue;
+    const double clearance = 0.5 * ps.width - w;  // negative: inside a wall
+    if (clearance < min_wall_) {
+      min_wall_ = clearance;
+      min_wall_t_ = t;
+      min_wall_id_ = d.id;
+    }
+  }
+}
+
+// One reporting drone's figures: attitude, its adaptive terms (c_i, ‖Ŵ_i‖,
+// S_i: last and largest) and its peak commanded forces (N, N, N·m), over
+// the run and after the transient.
+void RunMetrics::AddDroneFigures(double t, const DroneSample& d, DroneStats& st) {
+  AddAttitude(t, d, st);
+  st.c = d.c;
+  st.w = d.w_norm;
+  st.s = d.s;
+  st.c_max = std::max(st.c_max, d.c);
+  st.w_max = std::max(st.w_max, d.w_norm);
+  st.s_max = std::max(st.s_max, d.s);
+  st.peak = st.peak.cwiseMax(d.tau_cmd.cwiseAbs());
+  if (t >= opt_.transient_s) st.peak_after = st.peak_after.cwiseMax(d.tau_cmd.cwiseAbs());
+}
+
+// The leader's detour: its first and last sample with the detour active (s).
+void RunMetrics::TrackDetour(double t, const DroneSample& leader) {
+  if (!leader.detour_active) return;
+  if (detour_start_ < 0) detour_start_ = t;
+  detour_end_ = t;
 }
 
 double RunMetrics::converged_time() const {
@@ -245,8 +336,36 @@ double RunMetrics::converged_time() const {
 }
 
 nlohmann::json RunMetrics::Summary(double wall_time_s) const {
-  using nlohmann::json;
-  json j;
+  nlohmann::json j;
+  PutRun(j, wall_time_s);
+  PutClosestApproaches(j);
+  PutPairError(j);
+  PutEnd(j);
+  PutWallClearance(j);
+  const double tc = converged_time();
+  PutConvergence(j, tc);
+  PutPassageSpread(j);
+  j["formation_changes"] = ShapeChanges();
+  if (detour_start_ >= 0) {
+    j["detour"] = {{"start_s", detour_start_}, {"end_s", detour_end_}};
+  } else {
+    j["detour"] = nullptr;
+  }
+  j["misses"] = misses_;
+  j["failsafes"] = failsafes_;
+  if (has_latency_) {
+    j["loop_latency_us"] = {
+        {"p50", lat_p50_}, {"p99", lat_p99_}, {"max", lat_max_}, {"samples", lat_n_}};
+  } else {
+    j["loop_latency_us"] = nullptr;
+  }
+  PutDrones(j, tc);
+  return j;
+}
+
+// The run: scenario, seed, clock, simulated and wall time (s), steps, and
+// the real-time factor (simulated s per wall s).
+void RunMetrics::PutRun(nlohmann::json& j, double wall_time_s) const {
   j["scenario"] = s_.name;
   j["seed"] = s_.seed;
   j["clock"] = s_.clock == ClockMode::kLockstep ? "lockstep" : "realtime";
@@ -254,6 +373,12 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
   j["wall_time_s"] = wall_time_s;
   j["steps"] = steps_;
   j["real_time_factor"] = wall_time_s > 0 ? t_last_ / wall_time_s : 0.0;
+}
+
+// Closest approaches (m, with whose and when, s): of two vehicles, of a
+// vehicle to an obstacle's surface; the collisions; the pair that came
+// within d_in.
+void RunMetrics::PutClosestApproaches(nlohmann::json& j) const {
   if (steps_ == 0 || min_pair_ > 1e299) {  // nothing recorded, or one vehicle
     j["min_pair_distance_m"] = nullptr;
     j["min_pair"] = nullptr;
@@ -279,6 +404,10 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
   } else {
     j["min_pair_below_d_in"] = nullptr;
   }
+}
+
+// Pair-distance error after the transient, while steady (m): rms and max.
+void RunMetrics::PutPairError(nlohmann::json& j) const {
   if (tail_n_ > 0) {
     j["pair_error_rms_m"] = std::sqrt(tail_sum_sq_ / static_cast<double>(tail_n_));
     j["pair_error_max_m"] = tail_max_;
@@ -286,6 +415,10 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
     j["pair_error_rms_m"] = nullptr;
     j["pair_error_max_m"] = nullptr;
   }
+}
+
+// How the run went wrong, if it did: an unstable yaw loop, a divergence (when, s; why).
+void RunMetrics::PutEnd(nlohmann::json& j) const {
   if (unstable_.empty()) {
     j["unstable"] = nullptr;
   } else {
@@ -296,6 +429,10 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
   } else {
     j["diverged"] = {{"time_s", divergence_t_}, {"reason", divergence_}};
   }
+}
+
+// The smallest clearance from the passage walls (m), whose and when (s).
+void RunMetrics::PutWallClearance(nlohmann::json& j) const {
   if (s_.passages.empty() || min_wall_ > 1e299) {
     j["min_wall_distance_m"] = nullptr;
   } else {
@@ -303,22 +440,29 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
     j["min_wall_vehicle"] = min_wall_id_;
     j["min_wall_time_s"] = min_wall_t_;
   }
-  const double tc = converged_time();
+}
+
+// Convergence time tc (s) and the rms of the steady pair errors from tc on (m).
+void RunMetrics::PutConvergence(nlohmann::json& j, double tc) const {
   if (tc < 0) {
     j["converged_time_s"] = nullptr;
     j["formation_rms_m"] = nullptr;
-  } else {
-    j["converged_time_s"] = tc;
-    double sum = 0;
-    long n = 0;
-    for (const auto& [t, e2] : steady_errors_) {
-      if (t >= tc) {
-        sum += e2;
-        ++n;
-      }
-    }
-    j["formation_rms_m"] = n ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+    return;
   }
+  j["converged_time_s"] = tc;
+  double sum = 0;
+  long n = 0;
+  for (const auto& [t, e2] : steady_errors_) {
+    if (t >= tc) {
+      sum += e2;
+      ++n;
+    }
+  }
+  j["formation_rms_m"] = n ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+}
+
+// The smallest and largest pair distance inside a passage (m).
+void RunMetrics::PutPassageSpread(nlohmann::json& j) const {
   double pmin = 1e300, pmax = -1e300;
   for (const PairTrack& p : pairs_) {
     pmin = std::min(pmin, p.passage_min);
@@ -329,6 +473,12 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
   } else {
     j["passage_pair_distance_m"] = {{"min", pmin}, {"max", pmax}};
   }
+}
+
+// Per shape change: its window (s), the time to converge after its blend
+// (s) and the largest pair error once settled (m).
+nlohmann::json RunMetrics::ShapeChanges() const {
+  using nlohmann::json;
   json changes = json::array();
   for (const ChangeTrack& c : changes_) {
     json cj = {{"at_s", c.at_s}, {"end_s", c.end_s}, {"shape", c.shape}};
@@ -339,55 +489,22 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
     cj["max_pair_error_m"] = c.judged ? json(c.max_error_m) : json(nullptr);
     changes.push_back(cj);
   }
-  j["formation_changes"] = changes;
-  if (detour_start_ >= 0) {
-    j["detour"] = {{"start_s", detour_start_}, {"end_s", detour_end_}};
-  } else {
-    j["detour"] = nullptr;
-  }
-  j["misses"] = misses_;
-  j["failsafes"] = failsafes_;
-  if (has_latency_) {
-    j["loop_latency_us"] = {
-        {"p50", lat_p50_}, {"p99", lat_p99_}, {"max", lat_max_}, {"samples", lat_n_}};
-  } else {
-    j["loop_latency_us"] = nullptr;
-  }
-  // Attitude after convergence (from the transient's end when the formation
-  // never converged): heading error, yaw rate, time at the thrust limits.
-  // A run that ended within its transient (diverged, unstable) is judged
-  // over all of it.
+  return changes;
+}
+
+// Per drone: attitude (AttitudeJson), adaptive terms and peak forces; and the
+// worst drone's attitude figures. Attitude is taken after convergence (from
+// the transient's end when the formation never converged); a run that ended
+// within its transient (diverged, unstable) is judged over all of it.
+void RunMetrics::PutDrones(nlohmann::json& j, double tc) const {
   const double attitude_from = tc >= 0.0 ? tc : t_last_ > opt_.transient_s ? opt_.transient_s : 0.0;
   j["attitude_from_s"] = attitude_from;
-  json drones = json::array();
-  double worst_heading = 0.0, worst_yaw_rate = 0.0, worst_sat = 0.0;
-  bool any_attitude = false;
+  nlohmann::json drones = nlohmann::json::array();
+  WorstAttitude worst;
   for (const DroneStats& d : drones_) {
-    AttitudeBin sum;
-    for (std::size_t b = static_cast<std::size_t>(std::ceil(attitude_from - 1e-9));
-         b < d.bins.size(); ++b) {
-      sum.e_psi_sq += d.bins[b].e_psi_sq;
-      sum.r_sq += d.bins[b].r_sq;
-      sum.saturated += d.bins[b].saturated;
-      sum.n += d.bins[b].n;
-    }
-    json att = nullptr;
-    if (sum.n > 0) {
-      const double n = static_cast<double>(sum.n);
-      const double heading = std::sqrt(sum.e_psi_sq / n) * 180.0 / std::numbers::pi;
-      const double yaw_rate = std::sqrt(sum.r_sq / n);
-      const Vector3d share = sum.saturated / n;
-      att = {{"heading_error_rms_deg", heading},
-             {"yaw_rate_rms_radps", yaw_rate},
-             {"saturated_fraction", {share[0], share[1], share[2]}}};
-      worst_heading = std::max(worst_heading, heading);
-      worst_yaw_rate = std::max(worst_yaw_rate, yaw_rate);
-      worst_sat = std::max(worst_sat, share.maxCoeff());
-      any_attitude = true;
-    }
     drones.push_back(
         {{"id", d.id},
-         {"attitude", att},
+         {"attitude", AttitudeJson(BinsFrom(d, attitude_from), worst)},
          {"c", d.c},
          {"c_max", d.c_max},
          {"w_norm", d.w},
@@ -398,16 +515,45 @@ nlohmann::json RunMetrics::Summary(double wall_time_s) const {
          {"peak_tau_after_transient", {d.peak_after[0], d.peak_after[1], d.peak_after[2]}}});
   }
   j["drones"] = drones;
-  if (any_attitude) {
-    j["heading_error_rms_deg"] = worst_heading;
-    j["yaw_rate_rms_radps"] = worst_yaw_rate;
-    j["saturated_fraction_max"] = worst_sat;
+  if (worst.any) {
+    j["heading_error_rms_deg"] = worst.heading_deg;
+    j["yaw_rate_rms_radps"] = worst.yaw_rate_radps;
+    j["saturated_fraction_max"] = worst.saturated;
   } else {
     j["heading_error_rms_deg"] = nullptr;
     j["yaw_rate_rms_radps"] = nullptr;
     j["saturated_fraction_max"] = nullptr;
   }
-  return j;
+}
+
+// A drone's attitude bins summed from the second `from_s` on (rad², (rad/s)², samples).
+RunMetrics::AttitudeBin RunMetrics::BinsFrom(const DroneStats& d, double from_s) {
+  AttitudeBin sum;
+  for (std::size_t b = static_cast<std::size_t>(std::ceil(from_s - 1e-9)); b < d.bins.size(); ++b) {
+    sum.e_psi_sq += d.bins[b].e_psi_sq;
+    sum.r_sq += d.bins[b].r_sq;
+    sum.saturated += d.bins[b].saturated;
+    sum.n += d.bins[b].n;
+  }
+  return sum;
+}
+
+// One drone's attitude: rms heading error (deg), rms yaw rate (rad/s), share
+// of samples with each thrust axis at its limit; null without samples.
+// Folds them into the worst drone's.
+nlohmann::json RunMetrics::AttitudeJson(const AttitudeBin& sum, WorstAttitude& worst) {
+  if (sum.n == 0) return nullptr;
+  const double n = static_cast<double>(sum.n);
+  const double heading = std::sqrt(sum.e_psi_sq / n) * 180.0 / std::numbers::pi;
+  const double yaw_rate = std::sqrt(sum.r_sq / n);
+  const Vector3d share = sum.saturated / n;
+  worst.heading_deg = std::max(worst.heading_deg, heading);
+  worst.yaw_rate_radps = std::max(worst.yaw_rate_radps, yaw_rate);
+  worst.saturated = std::max(worst.saturated, share.maxCoeff());
+  worst.any = true;
+  return {{"heading_error_rms_deg", heading},
+          {"yaw_rate_rms_radps", yaw_rate},
+          {"saturated_fraction", {share[0], share[1], share[2]}}};
 }
 
 }  // namespace shoal

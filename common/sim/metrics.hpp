@@ -97,8 +97,6 @@ class RunMetrics {
 
  private:
   void Diverge(double t, const std::string& why);
-  struct DroneStats;
-  void AddAttitude(double t, const DroneSample& d, DroneStats& st);
   // Pair-distance error after the transient, outside shape changes, whether
   // or not the formation ever converged (for comparing degraded runs).
   double tail_sum_sq_ = 0.0, tail_max_ = 0.0;
@@ -138,6 +136,50 @@ class RunMetrics {
     Vector3d peak = Vector3d::Zero(), peak_after = Vector3d::Zero();
     bool was_detour = false;
   };
+  /// One step's formation error over the pairs whose both drones report.
+  struct PairErrors {
+    double max_m = 0.0;      // largest |d_ij − desired| (m)
+    double sum_sq_m2 = 0.0;  // sum of the squared errors (m²)
+    long judged = 0;         // pairs judged
+  };
+  /// The worst drone's attitude figures (Summary).
+  struct WorstAttitude {
+    double heading_deg = 0.0, yaw_rate_radps = 0.0, saturated = 0.0;
+    bool any = false;  // some drone had attitude samples
+  };
+
+  // The steps of Add and their parts, in the order Add takes them (what each
+  // measures, in which units: metrics.cpp).
+  void CheckStates(double t, const std::vector<DroneSample>& x);
+  double TrackScale(double t, const std::vector<DroneSample>& x, int leader);
+  bool Steady(double t) const;
+  PairErrors AddPairs(double t, const std::vector<DroneSample>& x, double scale);
+  void TrackClosestPair(double t, const PairTrack& pt, double d);
+  void CountCollision(PairTrack& pt, double d);
+  void AddPairError(double t, const PairTrack& pt, double d, double scale, PairErrors& e);
+  void TrackPassageSpread(PairTrack& pt, double d, const DroneSample& a,
+                          const DroneSample& b) const;
+  void AddTailError(double t, bool steady, const PairErrors& e);
+  void JudgeShapeChange(double t, bool steady, const PairErrors& e);
+  void TrackConvergence(double t, bool steady, const PairErrors& e);
+  void TrackObstacleClearance(double t, const DroneSample& d);
+  void TrackWallClearance(double t, const DroneSample& d);
+  void AddDroneFigures(double t, const DroneSample& d, DroneStats& st);
+  void AddAttitude(double t, const DroneSample& d, DroneStats& st);
+  void TrackDetour(double t, const DroneSample& leader);
+
+  // The parts of Summary, in the order it fills them in.
+  void PutRun(nlohmann::json& j, double wall_time_s) const;
+  void PutClosestApproaches(nlohmann::json& j) const;
+  void PutPairError(nlohmann::json& j) const;
+  void PutEnd(nlohmann::json& j) const;
+  void PutWallClearance(nlohmann::json& j) const;
+  void PutConvergence(nlohmann::json& j, double tc) const;
+  void PutPassageSpread(nlohmann::json& j) const;
+  nlohmann::json ShapeChanges() const;
+  void PutDrones(nlohmann::json& j, double tc) const;
+  static AttitudeBin BinsFrom(const DroneStats& d, double from_s);
+  static nlohmann::json AttitudeJson(const AttitudeBin& sum, WorstAttitude& worst);
 
   Scenario s_;
   MetricsOptions opt_;
