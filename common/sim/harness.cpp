@@ -60,106 +60,176 @@ void WriteScene(const Scenario& s, const std::string& path) {
   WriteJson(j, path);
 }
 
-HarnessResult RunHarness(const Scenario& s, const HarnessOptions& opt) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  World world(s);
-  std::vector<std::unique_ptr<OnboardController>> drones;
-  for (const VehicleSpec& v : s.vehicles)
-    drones.push_back(std::make_unique<OnboardController>(MakeOnboardConfig(s, v.id)));
+namespace {
+
+/// The run folder's telemetry.csv and events.log (neither without a folder).
+struct RunFolder {
+  /// Creates the folder `dir` with its telemetry.csv, events.log and
+  /// scene.json; nothing when dir is empty.
+  RunFolder(const Scenario& s, const std::string& dir) {
+    if (dir.empty()) return;
+    std::filesystem::create_directories(dir);
+    csv = std::make_unique<TelemetryWriter>(dir + "/telemetry.csv");
+    events.open(dir + "/events.log");
+    WriteScene(s, dir + "/scene.json");
+  }
+  /// One line of events.log at simulated time t (s).
+  void Log(double t, const std::string& what) {
+    if (events) events << fmt::format("{:10.3f} {}\n", t, what);
+  }
 
   std::unique_ptr<TelemetryWriter> csv;
   std::ofstream events;
-  if (!opt.out_dir.empty()) {
-    std::filesystem::create_directories(opt.out_dir);
-    csv = std::make_unique<TelemetryWriter>(opt.out_dir + "/telemetry.csv");
-    events.open(opt.out_dir + "/events.log");
-    WriteScene(s, opt.out_dir + "/scene.json");
-  }
-  auto log = [&events](double t, const std::string& what) {
-    if (events) events << fmt::format("{:10.3f} {}\n", t, what);
-  };
-  log(0.0, "run start: scenario " + s.name + ", in-process harness, lockstep");
+};
 
-  RunMetrics metrics(s);
-  const int n = world.size();
-  std::vector<DroneSample> samples(n);
-  std::vector<OnboardOutput> outs(n);
-  Measurement m;
-  TelemetryRow row;
-  bool detour_was = false;
-  double scale_was = 1.0;
-  const std::uint64_t steps = s.Steps();
-  for (std::uint64_t k = 0; k < steps; ++k) {
-    const double t = world.time();
-    for (int i = 0; i < n; ++i) {
-      world.Measure(i, m);
-      drones[i]->Step(m, outs[i]);
+/// One on-board controller per vehicle of the scenario, in its order.
+std::vector<std::unique_ptr<OnboardController>> MakeDrones(const Scenario& s) {
+  std::vector<std::unique_ptr<OnboardController>> drones;
+  for (const VehicleSpec& v : s.vehicles)
+    drones.push_back(std::make_unique<OnboardController>(MakeOnboardConfig(s, v.id)));
+  return drones;
+}
+
+/// What the metrics take of one drone's step: its truth and its controller's output.
+void FillSample(const VehicleTruth& vt, const OnboardOutput& out, DroneSample& d) {
+  d.id = vt.id;
+  d.eta = vt.state.eta;
+  d.nu = vt.state.nu;
+  d.z = vt.state.z;
+  d.tau_cmd = out.tau;
+  d.tau_applied = vt.tau_applied;
+  d.e_psi = out.terms.e[2];
+  d.c = out.terms.c;
+  d.w_norm = out.terms.w_norm;
+  d.s = out.terms.s;
+  d.formation_scale = out.formation_scale;
+  d.detour_active = out.detour_active;
+}
+
+/// The leader's story in events.log: its detour begins and ends, the
+/// formation shrinks for a passage and grows back.
+class LeaderEvents {
+ public:
+  void Note(double t, const OnboardOutput& out, const Detour& dt, RunFolder& folder) {
+    if (out.detour_active != detour_was_) {
+      folder.Log(t, out.detour_active
+                        ? fmt::format(
+                              "leader: obstacle detour begins (obstacle at ({:.2f}, {:.2f}), "
+                              "shift {:+.2f} m, ramps s = [{:.1f}, {:.1f}] and [{:.1f}, {:.1f}] m)",
+                              dt.obstacle.x(), dt.obstacle.y(), dt.shift, dt.s_begin, dt.s_full,
+                              dt.s_release, dt.s_end)
+                        : std::string("leader: detour ends"));
     }
-    for (int i = 0; i < n; ++i) {
-      world.SetCommand(i, outs[i].tau, outs[i].tau_z);
-      if (outs[i].send_acoustic) world.SendAcoustic(i, outs[i].acoustic);
-    }
-    for (int i = 0; i < n; ++i) {
-      const VehicleTruth& vt = world.truth()[i];
-      DroneSample& d = samples[i];
-      d.id = vt.id;
-      d.eta = vt.state.eta;
-      d.nu = vt.state.nu;
-      d.z = vt.state.z;
-      d.tau_cmd = outs[i].tau;
-      d.tau_applied = vt.tau_applied;
-      d.e_psi = outs[i].terms.e[2];
-      d.c = outs[i].terms.c;
-      d.w_norm = outs[i].terms.w_norm;
-      d.s = outs[i].terms.s;
-      d.formation_scale = outs[i].formation_scale;
-      d.detour_active = outs[i].detour_active;
-      if (csv || opt.on_row) {
-        row.step = k;
-        row.t_s = t;
-        row.id = vt.id;
-        row.truth = vt.state;
-        row.tau_applied = vt.tau_applied;
-        row.tau_applied_z = vt.tau_applied_z;
-        row.out = outs[i];
-        if (csv) csv->Write(row);
-        if (opt.on_row) opt.on_row(row);
-      }
-      if (vt.id == s.LeaderId()) {
-        if (outs[i].detour_active != detour_was) {
-          const Detour& dt = drones[i]->detour();
-          log(t, outs[i].detour_active
-                     ? fmt::format(
-                           "leader: obstacle detour begins (obstacle at ({:.2f}, {:.2f}), "
-                           "shift {:+.2f} m, ramps s = [{:.1f}, {:.1f}] and [{:.1f}, {:.1f}] m)",
-                           dt.obstacle.x(), dt.obstacle.y(), dt.shift, dt.s_begin, dt.s_full,
-                           dt.s_release, dt.s_end)
-                     : std::string("leader: detour ends"));
-        }
-        detour_was = outs[i].detour_active;
-        const double sc = outs[i].formation_scale;
-        if ((sc < 1.0) != (scale_was < 1.0))
-          log(t, sc < 1.0 ? "formation: shrinking for a passage" : "formation: back to full size");
-        scale_was = sc;
-      }
-    }
-    metrics.Add(t, samples);
-    if (!metrics.divergence().empty()) {
-      log(t, "diverged: " + metrics.divergence());
-      break;  // a run that blew up ends here, with the numbers of before
-    }
-    world.Advance();
+    detour_was_ = out.detour_active;
+    const double sc = out.formation_scale;
+    if ((sc < 1.0) != (scale_was_ < 1.0))
+      folder.Log(t,
+                 sc < 1.0 ? "formation: shrinking for a passage" : "formation: back to full size");
+    scale_was_ = sc;
   }
+
+ private:
+  bool detour_was_ = false;
+  double scale_was_ = 1.0;
+};
+
+/// The closed loop of the harness: one world, one on-board controller per
+/// vehicle, the metrics and the run folder.
+class InProcessRun {
+ public:
+  InProcessRun(const Scenario& s, const HarnessOptions& opt)
+      : s_(s),
+        opt_(opt),
+        world_(s),
+        drones_(MakeDrones(s)),
+        folder_(s, opt.out_dir),
+        metrics_(s),
+        samples_(static_cast<std::size_t>(world_.size())),
+        outs_(static_cast<std::size_t>(world_.size())) {
+    folder_.Log(0.0, "run start: scenario " + s.name + ", in-process harness, lockstep");
+  }
+
+  /// Control step k: every drone measures and computes its command, the
+  /// world takes the commands and acoustic messages, the step is recorded,
+  /// and the world advances. False when the run diverged (it ends there).
+  bool Step(std::uint64_t k) {
+    const double t = world_.time();
+    const int n = world_.size();
+    for (int i = 0; i < n; ++i) {
+      world_.Measure(i, m_);
+      drones_[i]->Step(m_, outs_[i]);
+    }
+    for (int i = 0; i < n; ++i) {
+      world_.SetCommand(i, outs_[i].tau, outs_[i].tau_z);
+      if (outs_[i].send_acoustic) world_.SendAcoustic(i, outs_[i].acoustic);
+    }
+    for (int i = 0; i < n; ++i) Record(k, t, i);
+    metrics_.Add(t, samples_);
+    if (!metrics_.divergence().empty()) {
+      folder_.Log(t, "diverged: " + metrics_.divergence());
+      return false;  // a run that blew up ends here, with the numbers of before
+    }
+    world_.Advance();
+    return true;
+  }
+
+  /// The summary (wall_s: the run's wall time, s), also written to summary.json.
+  nlohmann::json Finish(double wall_s) {
+    nlohmann::json summary = metrics_.Summary(wall_s);
+    summary["mode"] = "in-process";
+    folder_.Log(world_.time(), "run end");
+    if (!opt_.out_dir.empty()) {
+      folder_.csv->Flush();
+      WriteJson(summary, opt_.out_dir + "/summary.json");
+    }
+    return summary;
+  }
+
+ private:
+  /// Drone i's step k at time t: its sample for the metrics, its telemetry
+  /// row, and the leader's events.
+  void Record(std::uint64_t k, double t, int i) {
+    const VehicleTruth& vt = world_.truth()[i];
+    FillSample(vt, outs_[i], samples_[i]);
+    if (folder_.csv || opt_.on_row) {
+      row_.step = k;
+      row_.t_s = t;
+      row_.id = vt.id;
+      row_.truth = vt.state;
+      row_.tau_applied = vt.tau_applied;
+      row_.tau_applied_z = vt.tau_applied_z;
+      row_.out = outs_[i];
+      if (folder_.csv) folder_.csv->Write(row_);
+      if (opt_.on_row) opt_.on_row(row_);
+    }
+    if (vt.id == s_.LeaderId()) leader_.Note(t, outs_[i], drones_[i]->detour(), folder_);
+  }
+
+  const Scenario& s_;
+  const HarnessOptions& opt_;
+  World world_;
+  std::vector<std::unique_ptr<OnboardController>> drones_;
+  RunFolder folder_;
+  RunMetrics metrics_;
+  std::vector<DroneSample> samples_;
+  std::vector<OnboardOutput> outs_;
+  Measurement m_;
+  TelemetryRow row_;
+  LeaderEvents leader_;
+};
+
+}  // namespace
+
+HarnessResult RunHarness(const Scenario& s, const HarnessOptions& opt) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  InProcessRun run(s, opt);
+  const std::uint64_t steps = s.Steps();
+  for (std::uint64_t k = 0; k < steps; ++k)
+    if (!run.Step(k)) break;
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   HarnessResult r;
-  r.summary = metrics.Summary(wall);
-  r.summary["mode"] = "in-process";
-  log(world.time(), "run end");
-  if (!opt.out_dir.empty()) {
-    csv->Flush();
-    WriteJson(r.summary, opt.out_dir + "/summary.json");
-  }
+  r.summary = run.Finish(wall);
   return r;
 }
 
