@@ -50,72 +50,111 @@ int CeilSqrt(int n) {
   return std::max(c, 1);
 }
 
+// The shapes, one function each: the n slots in the shape frame S (x
+// forward, y starboard, m), s = spacing_m (m); the layouts are those of
+// ShapeSlots in shapes.hpp.
+
+/// Line abreast: one row across the heading, centre-out.
+std::vector<Vector2d> LineAbreast(double s, int n) {
+  std::vector<Vector2d> p_S;
+  p_S.reserve(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) p_S.emplace_back(0.0, s * CentreOut(k, n));
+  return p_S;
+}
+
+/// Column: one behind the other, s apart.
+std::vector<Vector2d> Column(double s, int n) {
+  std::vector<Vector2d> p_S;
+  p_S.reserve(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) p_S.emplace_back(-s * k, 0.0);
+  return p_S;
+}
+
+/// Wedge/V of full opening angle wedge_angle_deg (deg): the apex, then rank
+/// by rank, starboard arm before port.
+std::vector<Vector2d> Wedge(double s, double wedge_angle_deg, int n) {
+  std::vector<Vector2d> p_S;
+  p_S.reserve(static_cast<std::size_t>(n));
+  const double half = 0.5 * wedge_angle_deg * std::numbers::pi / 180.0;
+  // Arm step: s, or more for α < 60° so the rank-1 pair is s apart.
+  const double step = s / std::min(1.0, 2.0 * std::sin(half));
+  const Vector2d arm_S(-std::cos(half), std::sin(half));  // starboard arm
+  p_S.emplace_back(0.0, 0.0);
+  for (int k = 1; k < n; ++k) {
+    const int rank = (k + 1) / 2;
+    const double side = (k % 2 == 1) ? 1.0 : -1.0;
+    p_S.emplace_back(rank * step * arm_S.x(), side * rank * step * arm_S.y());
+  }
+  return p_S;
+}
+
+/// Diamond: the square lattice of pitch s turned 45°, filled ring by ring.
+std::vector<Vector2d> Diamond(double s, int n) {
+  std::vector<Vector2d> p_S;
+  p_S.reserve(static_cast<std::size_t>(n));
+  const double h = s * std::numbers::sqrt2 / 2.0;
+  auto add = [&](int i, int j) {
+    if (static_cast<int>(p_S.size()) < n) p_S.emplace_back(-h * (i + j), h * (i - j));
+  };
+  add(0, 0);
+  for (int ring = 1; static_cast<int>(p_S.size()) < n; ++ring) {
+    for (int j = 0; j < ring; ++j) {
+      add(ring, j);  // back-starboard edge of the ring
+      add(j, ring);  // back-port edge
+    }
+    add(ring, ring);  // the ring's back vertex
+  }
+  return p_S;
+}
+
+/// Circle: a ring with chords s behind its front point, alternately
+/// starboard and port of it.
+std::vector<Vector2d> Circle(double s, int n) {
+  if (n == 1) return {Vector2d(0.0, 0.0)};
+  std::vector<Vector2d> p_S;
+  p_S.reserve(static_cast<std::size_t>(n));
+  const double step = 2.0 * std::numbers::pi / n;
+  const double radius = s / (2.0 * std::sin(std::numbers::pi / n));
+  for (int k = 0; k < n; ++k) {
+    const int rank = (k + 1) / 2;
+    const double phi = ((k % 2 == 1) ? 1.0 : -1.0) * rank * step;
+    p_S.emplace_back(radius * (std::cos(phi) - 1.0), radius * std::sin(phi));
+  }
+  return p_S;
+}
+
+/// Grid of `columns` (0: ⌈√n⌉) per row, each row a centred line abreast.
+std::vector<Vector2d> Grid(double s, int columns, int n) {
+  std::vector<Vector2d> p_S;
+  p_S.reserve(static_cast<std::size_t>(n));
+  const int cols = columns > 0 ? columns : CeilSqrt(n);
+  for (int k = 0; k < n; ++k) {
+    const int row = k / cols;
+    const int q = k - row * cols;
+    const int count = std::min(cols, n - row * cols);
+    p_S.emplace_back(-s * row, s * CentreOut(q, count));
+  }
+  return p_S;
+}
+
 /// Slots of `spec` in the shape frame S (x forward, y starboard, metres).
 std::vector<Vector2d> SlotsInShapeFrame(const ShapeSpec& spec, int n) {
   const double s = spec.spacing_m;
-  std::vector<Vector2d> p_S;
-  p_S.reserve(static_cast<std::size_t>(n));
   switch (spec.kind) {
     case ShapeKind::kLineAbreast:
-      for (int k = 0; k < n; ++k) p_S.emplace_back(0.0, s * CentreOut(k, n));
-      break;
+      return LineAbreast(s, n);
     case ShapeKind::kColumn:
-      for (int k = 0; k < n; ++k) p_S.emplace_back(-s * k, 0.0);
-      break;
-    case ShapeKind::kWedge: {
-      const double half = 0.5 * spec.wedge_angle_deg * std::numbers::pi / 180.0;
-      // Arm step: s, or more for α < 60° so the rank-1 pair is s apart.
-      const double step = s / std::min(1.0, 2.0 * std::sin(half));
-      const Vector2d arm_S(-std::cos(half), std::sin(half));  // starboard arm
-      p_S.emplace_back(0.0, 0.0);
-      for (int k = 1; k < n; ++k) {
-        const int rank = (k + 1) / 2;
-        const double side = (k % 2 == 1) ? 1.0 : -1.0;
-        p_S.emplace_back(rank * step * arm_S.x(), side * rank * step * arm_S.y());
-      }
-      break;
-    }
-    case ShapeKind::kDiamond: {
-      const double h = s * std::numbers::sqrt2 / 2.0;
-      auto add = [&](int i, int j) {
-        if (static_cast<int>(p_S.size()) < n) p_S.emplace_back(-h * (i + j), h * (i - j));
-      };
-      add(0, 0);
-      for (int ring = 1; static_cast<int>(p_S.size()) < n; ++ring) {
-        for (int j = 0; j < ring; ++j) {
-          add(ring, j);  // back-starboard edge of the ring
-          add(j, ring);  // back-port edge
-        }
-        add(ring, ring);  // the ring's back vertex
-      }
-      break;
-    }
-    case ShapeKind::kCircle: {
-      if (n == 1) {
-        p_S.emplace_back(0.0, 0.0);
-        break;
-      }
-      const double step = 2.0 * std::numbers::pi / n;
-      const double radius = s / (2.0 * std::sin(std::numbers::pi / n));
-      for (int k = 0; k < n; ++k) {
-        const int rank = (k + 1) / 2;
-        const double phi = ((k % 2 == 1) ? 1.0 : -1.0) * rank * step;
-        p_S.emplace_back(radius * (std::cos(phi) - 1.0), radius * std::sin(phi));
-      }
-      break;
-    }
-    case ShapeKind::kGrid: {
-      const int cols = spec.columns > 0 ? spec.columns : CeilSqrt(n);
-      for (int k = 0; k < n; ++k) {
-        const int row = k / cols;
-        const int q = k - row * cols;
-        const int count = std::min(cols, n - row * cols);
-        p_S.emplace_back(-s * row, s * CentreOut(q, count));
-      }
-      break;
-    }
+      return Column(s, n);
+    case ShapeKind::kWedge:
+      return Wedge(s, spec.wedge_angle_deg, n);
+    case ShapeKind::kDiamond:
+      return Diamond(s, n);
+    case ShapeKind::kCircle:
+      return Circle(s, n);
+    case ShapeKind::kGrid:
+      return Grid(s, spec.columns, n);
   }
-  return p_S;
+  return {};
 }
 
 }  // namespace
