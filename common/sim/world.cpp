@@ -171,61 +171,77 @@ bool World::InCameraView(int i, int j, Vector2d& rel_b) const {
 }
 
 void World::ObserveVehicles(int i, Measurement& m) {
+  if (IsCameraStep()) TakeImages(i);
+  DeliverImages(i, m);
+}
+
+int World::VehiclesInImage(int i) {
+  // Every vehicle in range and field of view is in the image, whether or
+  // not the sensing graph lists it: the graph says whom the consensus uses,
+  // not whom a drone can see (and must not hit). Beyond the IDL's bound
+  // the nearest are kept.
+  // The graph's neighbours come first (the consensus needs them), then
+  // the nearest of the others.
+  int n_seen = 0;
+  for (int j = 0; j < size(); ++j) {
+    Vector2d rel_b;
+    if (j == i || !InCameraView(i, j, rel_b)) continue;
+    in_view_[static_cast<std::size_t>(n_seen++)] = {senses_[i][j] ? 0 : 1, rel_b.norm(), j};
+  }
+  if (n_seen > kMaxNeighbours) {
+    std::nth_element(in_view_.begin(), in_view_.begin() + kMaxNeighbours,
+                     in_view_.begin() + n_seen);
+    n_seen = kMaxNeighbours;
+  }
+  // Noise is drawn in a fixed order (vehicle, neighbour by index,
+  // component) so a run is reproducible from its seed.
+  std::sort(in_view_.begin(), in_view_.begin() + n_seen,
+            [](const auto& a, const auto& b) { return std::get<2>(a) < std::get<2>(b); });
+  return n_seen;
+}
+
+void World::TakeImages(int i) {
   const VehicleState& me = truth_[i].state;
   const double t = time();
   const Matrix2d rt = Rot2(me.eta[2]).transpose();
   const Vector2d v_i = Rot2(me.eta[2]) * me.nu.head<2>();
-  const CameraSpec& cam = s_.sensors.camera;
-  if (IsCameraStep()) {
-    // Every vehicle in range and field of view is in the image, whether or
-    // not the sensing graph lists it: the graph says whom the consensus uses,
-    // not whom a drone can see (and must not hit). Beyond the IDL's bound
-    // the nearest are kept.
-    // The graph's neighbours come first (the consensus needs them), then
-    // the nearest of the others.
-    int n_seen = 0;
-    for (int j = 0; j < size(); ++j) {
-      Vector2d rel_b;
-      if (j == i || !InCameraView(i, j, rel_b)) continue;
-      in_view_[static_cast<std::size_t>(n_seen++)] = {senses_[i][j] ? 0 : 1, rel_b.norm(), j};
-    }
-    if (n_seen > kMaxNeighbours) {
-      std::nth_element(in_view_.begin(), in_view_.begin() + kMaxNeighbours,
-                       in_view_.begin() + n_seen);
-      n_seen = kMaxNeighbours;
-    }
-    // Noise is drawn in a fixed order (vehicle, neighbour by index,
-    // component) so a run is reproducible from its seed.
-    std::sort(in_view_.begin(), in_view_.begin() + n_seen,
-              [](const auto& a, const auto& b) { return std::get<2>(a) < std::get<2>(b); });
-    const double stamp = SensorStamp(t);
-    for (int k = 0; k < n_seen; ++k) {
-      const int j = std::get<2>(in_view_[static_cast<std::size_t>(k)]);
-      const VehicleState& other = truth_[j].state;
-      NeighbourObservation o;
-      o.id = truth_[j].id;
-      o.stamp_s = stamp;
-      const Vector2d v_j = Rot2(other.eta[2]) * other.nu.head<2>();
-      o.p_ij_b = rt * (other.eta.head<2>() - me.eta.head<2>());
-      o.psi_ij = WrapAngle(other.eta[2] - me.eta[2]);
-      o.v_ij_b = rt * (v_j - v_i);
-      o.r_ij = other.nu[2] - me.nu[2];
-      if (model6_) {
-        o.dz = other.z - me.z;
-        o.dz_rate = DepthRate(other) - DepthRate(me);
-      }
-      if (cam.noise_pos_m > 0.0) {
-        o.p_ij_b += cam.noise_pos_m * Vector2d(normal_(rng_), normal_(rng_));
-      }
-      if (cam.noise_psi_rad > 0.0)
-        o.psi_ij = WrapAngle(o.psi_ij + cam.noise_psi_rad * normal_(rng_));
-      if (cam.noise_vel_mps > 0.0) {
-        o.v_ij_b += cam.noise_vel_mps * Vector2d(normal_(rng_), normal_(rng_));
-      }
-      if (const auto at = camera_links_[i][j].Offer(t))
-        camera_queue_[i].push_back({*at, seq_++, o});
-    }
+  const double stamp = SensorStamp(t);
+  const int n_seen = VehiclesInImage(i);
+  for (int k = 0; k < n_seen; ++k) {
+    const int j = std::get<2>(in_view_[static_cast<std::size_t>(k)]);
+    const NeighbourObservation o = ImageOf(i, j, rt, v_i, stamp);
+    if (const auto at = camera_links_[i][j].Offer(t)) camera_queue_[i].push_back({*at, seq_++, o});
   }
+}
+
+NeighbourObservation World::ImageOf(int i, int j, const Matrix2d& rt, const Vector2d& v_i,
+                                    double stamp) {
+  const VehicleState& me = truth_[i].state;
+  const VehicleState& other = truth_[j].state;
+  const CameraSpec& cam = s_.sensors.camera;
+  NeighbourObservation o;
+  o.id = truth_[j].id;
+  o.stamp_s = stamp;
+  const Vector2d v_j = Rot2(other.eta[2]) * other.nu.head<2>();
+  o.p_ij_b = rt * (other.eta.head<2>() - me.eta.head<2>());
+  o.psi_ij = WrapAngle(other.eta[2] - me.eta[2]);
+  o.v_ij_b = rt * (v_j - v_i);
+  o.r_ij = other.nu[2] - me.nu[2];
+  if (model6_) {
+    o.dz = other.z - me.z;
+    o.dz_rate = DepthRate(other) - DepthRate(me);
+  }
+  if (cam.noise_pos_m > 0.0) {
+    o.p_ij_b += cam.noise_pos_m * Vector2d(normal_(rng_), normal_(rng_));
+  }
+  if (cam.noise_psi_rad > 0.0) o.psi_ij = WrapAngle(o.psi_ij + cam.noise_psi_rad * normal_(rng_));
+  if (cam.noise_vel_mps > 0.0) {
+    o.v_ij_b += cam.noise_vel_mps * Vector2d(normal_(rng_), normal_(rng_));
+  }
+  return o;
+}
+
+void World::DeliverImages(int i, Measurement& m) {
   // What arrives now: for each neighbour only its newest image (an older one
   // arriving with it is superseded). Past the bound, a graph neighbour
   // takes the place of another vehicle.
@@ -234,7 +250,7 @@ void World::ObserveVehicles(int i, Measurement& m) {
     const int j = IndexOf(id);
     return j >= 0 && senses[static_cast<std::size_t>(j)];
   };
-  TakeDue(camera_queue_[i], t, [&](const NeighbourObservation& o) {
+  TakeDue(camera_queue_[i], time(), [&](const NeighbourObservation& o) {
     for (int k = 0; k < m.n_neighbours; ++k) {
       if (m.neighbours[k].id == o.id) {
         if (o.stamp_s > m.neighbours[k].stamp_s) m.neighbours[k] = o;

@@ -130,6 +130,20 @@ class World {
   void ListLost(Measurement& m) const;             ///< the acoustic network's lost roster
   void LeaderFix(int i, Measurement& m) const;     ///< fix and reference, for the one leading
   void DeliverAcoustic(int i, Measurement& m);     ///< acoustic messages due now
+  // The camera's steps (ObserveVehicles).
+  /// Fills in_view_ with the vehicles an image taken now holds (graph
+  /// neighbours first, then the nearest; at most kMaxNeighbours), in index
+  /// order; returns how many.
+  int VehiclesInImage(int i);
+  /// Takes vehicle i's image now and offers each observation to its link.
+  void TakeImages(int i);
+  /// What i's image shows of j: pose and velocity relative to i in i's body
+  /// frame (m, rad, m/s, rad/s) with the camera's noise, depth difference
+  /// and its rate (m, m/s; 6-DOF); rt = Rot2(ψ_i)ᵀ, v_i = i's NED velocity
+  /// (m/s); stamped `stamp` (s).
+  NeighbourObservation ImageOf(int i, int j, const Matrix2d& rt, const Vector2d& v_i, double stamp);
+  /// Hands vehicle i the images due now, the newest of each vehicle.
+  void DeliverImages(int i, Measurement& m);
 
   Scenario s_;
   VehicleModel model_;
