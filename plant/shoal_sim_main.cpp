@@ -21,9 +21,9 @@ int main(int argc, char** argv) {
     opt.out_dir = out_dir;
     const shoal::HarnessResult r = shoal::RunHarness(s, opt);
     std::cout << r.summary.dump(2) << std::endl;
+    return r.code;  // as shoal-supervisor: 0 ok, 3 failed
   } catch (const std::exception& e) {
     std::cerr << "shoal-sim: " << e.what() << std::endl;
     return 2;
   }
-  return 0;
 }

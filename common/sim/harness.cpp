@@ -12,6 +12,7 @@
 #include "control/onboard_controller.hpp"
 #include "scenario/onboard_config.hpp"
 #include "sim/metrics.hpp"
+#include "sim/verdict.hpp"
 #include "sim/world.hpp"
 
 namespace shoal {
@@ -173,11 +174,17 @@ class InProcessRun {
     return true;
   }
 
-  /// The summary (wall_s: the run's wall time, s), also written to summary.json.
-  nlohmann::json Finish(double wall_s) {
+  /// The summary (wall_s: the run's wall time, s) with the run's verdict,
+  /// judged as the supervisor judges a distributed run (sim/verdict.hpp),
+  /// also written to summary.json.
+  nlohmann::json Finish(double wall_s, Verdict& verdict) {
     nlohmann::json summary = metrics_.Summary(wall_s);
     summary["mode"] = "in-process";
-    folder_.Log(world_.time(), "run end");
+    verdict = Judge(summary);
+    summary["result"] = verdict.result;
+    summary["reason"] = verdict.reason;
+    summary["failed_by"] = verdict.failed_by;
+    folder_.Log(world_.time(), fmt::format("run end: {} ({})", verdict.result, verdict.reason));
     if (!opt_.out_dir.empty()) {
       folder_.csv->Flush();
       WriteJson(summary, opt_.out_dir + "/summary.json");
@@ -186,6 +193,27 @@ class InProcessRun {
   }
 
  private:
+  /// One process, no transport: nothing is lost, missed or left unrecorded;
+  /// a run ends early only when it diverged.
+  Verdict Judge(const nlohmann::json& summary) const {
+    VerdictInput in;
+    if (!metrics_.divergence().empty()) {
+      in.code = 3;
+      in.reason = fmt::format("diverged at {:.2f} s: {}", metrics_.divergence_time(),
+                              metrics_.divergence());
+    } else {
+      in.reason = "completed";
+    }
+    in.leading = s_.LeaderId();
+    in.collisions = summary["collisions"].get<int>();
+    in.below_d_in = metrics_.below_d_in_reason();
+    in.unstable = metrics_.unstable();
+    in.unstable_t_s = metrics_.unstable_time();
+    in.lockstep = true;
+    in.failsafes = summary["failsafes"].get<int>();
+    return JudgeRun(in);
+  }
+
   /// Drone i's step k at time t: its sample for the metrics, its telemetry
   /// row, and the leader's events.
   void Record(std::uint64_t k, double t, int i) {
@@ -229,7 +257,9 @@ HarnessResult RunHarness(const Scenario& s, const HarnessOptions& opt) {
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   HarnessResult r;
-  r.summary = run.Finish(wall);
+  Verdict verdict;
+  r.summary = run.Finish(wall, verdict);
+  r.code = verdict.code;
   return r;
 }
 

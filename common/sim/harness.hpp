@@ -22,7 +22,8 @@ struct HarnessOptions {
 };
 
 struct HarnessResult {
-  nlohmann::json summary;
+  nlohmann::json summary;  ///< with the verdict: "result", "reason", "failed_by"
+  int code = 0;            ///< the verdict's exit status (0 ok, 3 failed)
 };
 
 /// Runs the scenario for duration_s. Throws std::runtime_error on I/O errors.

@@ -223,6 +223,15 @@ TEST_CASE("collision avoidance across the sensing graph: 5 and 10 drones crossin
     CHECK(sum_without["min_pair_below_d_in"]["d_in_m"].get<double>() == d_in);
     // Every pair converges in the end, the crossing pair to its own slots.
     CHECK(sum_with["converged_time_s"].is_number());
+    // The verdict, as the supervisor would judge the same flight.
+    CHECK(sum_with["result"] == "ok");
+    CHECK(sum_with["failed_by"] == nlohmann::json::array());
+    CHECK(sum_without["result"] == "failed");
+    const nlohmann::json& failed_by = sum_without["failed_by"];
+    CHECK(std::find(failed_by.begin(), failed_by.end(), "below_d_in") != failed_by.end());
+    if (sum_without["collisions"].get<int>() > 0)
+      CHECK(std::find(failed_by.begin(), failed_by.end(), "collision") != failed_by.end());
+    CHECK(sum_without["reason"].get<std::string>().find("d_in") != std::string::npos);
   }
 }
 
@@ -270,6 +279,7 @@ TEST_CASE("own-state delay: the yaw limit cycle is caught, the compensation remo
     const nlohmann::json& s = r.summary;
     CHECK(s["unstable"].is_null());
     CHECK(s["diverged"].is_null());
+    CHECK(s["result"] == "ok");
     REQUIRE(s["converged_time_s"].is_number());
     CHECK(s["heading_error_rms_deg"].get<double>() < 2.0);
     CHECK(s["saturated_fraction_max"].get<double>() < 0.05);
@@ -296,6 +306,9 @@ TEST_CASE("no shipped scenario is flagged: a clean run is never unstable", "[har
     Record(Load(name), &s);
     CHECK(s["unstable"].is_null());
     CHECK(s["diverged"].is_null());
+    // Ok, but for the crossing without avoidance, which fails on d_in (not on yaw).
+    const bool no_ca = std::string(name).ends_with("-no-ca");
+    CHECK(s["result"] == (no_ca ? "failed" : "ok"));
     CHECK(s["saturated_fraction_max"].get<double>() < 0.01);
   }
 }

@@ -93,11 +93,12 @@ class ShoalTestCase(unittest.TestCase):
              str(self.domain), "--bin-dir", str(self.bin), "--no-plot", "--quiet", *args],
             env=self.env, capture_output=True, text=True, timeout=timeout, check=False)
 
-    def harness(self, scenario: Path, out: Path) -> None:
-        """The same scenario through the in-process harness (shoal-sim)."""
+    def harness(self, scenario: Path, out: Path, code: int = 0) -> None:
+        """The same scenario through the in-process harness (shoal-sim); it
+        exits with its verdict's code as the supervisor does (3: failed)."""
         r = subprocess.run([str(self.bin / "shoal-sim"), str(scenario), "--out", str(out)],
                            capture_output=True, text=True, timeout=120, check=False)
-        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertEqual(r.returncode, code, r.stdout + r.stderr)
 
     def assert_same_flight(self, run: Path, harness: Path) -> None:
         """The lockstep run's telemetry.csv is the harness's, byte for byte.

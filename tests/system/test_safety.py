@@ -19,9 +19,12 @@ class Safety(ShoalTestCase):
         """The launcher's run (returncode, summary) and its telemetry checked
         byte for byte against the harness's."""
         run = self.launch(scenario, self.out / name, *LONG_LEASE, *args, timeout=timeout)
-        self.harness(scenario, self.out / f"{name}-harness")
+        # The same flight gets the same verdict in one process.
+        self.harness(scenario, self.out / f"{name}-harness", code=run.returncode)
         self.assert_same_flight(self.out / name, self.out / f"{name}-harness")
-        return run, summary(self.out / name)
+        s, h = summary(self.out / name), summary(self.out / f"{name}-harness")
+        self.assertEqual((h["result"], h["failed_by"]), (s["result"], s["failed_by"]))
+        return run, s
 
     def test_crossing_drones_outside_the_graph_keep_clear_or_the_run_fails(self) -> None:
         """crossing-5: drones 4 and 5 do not sense each other and cross head on."""
