@@ -869,7 +869,7 @@ TEST_CASE("formation.shape sets every offset: the leader in slot 0, the others i
   CHECK(s.schedule.initial() == OffsetsOf(s));
 }
 
-TEST_CASE("formation.shape: heading_deg overrides the first leg; v is the wedge",
+TEST_CASE("formation.shape: heading_deg overrides the first leg, v is the wedge",
           "[scenario][shapes]") {
   const Scenario north = ParseScenario(
       kShapeHead + "formation: {shape: {kind: column, spacing: 5, heading_deg: 0}}\n", kOrigin);
@@ -1127,7 +1127,7 @@ TEST_CASE("obstacle_repulsion: read, and bad values named", "[scenario]") {
   });
 }
 
-TEST_CASE("obstacle_avoidance.max_shift: in (0, 30]", "[scenario]") {
+TEST_CASE("obstacle_avoidance.max_shift: above 0, at most 30", "[scenario]") {
   CHECK(ParseScenario(kBase, kOrigin).obstacle_avoidance.max_shift == 30.0);
   const Scenario s = ParseScenario(kBase + "obstacle_avoidance: {max_shift: 6}\n", kOrigin);
   CHECK(s.obstacle_avoidance.max_shift == 6.0);
@@ -1227,7 +1227,7 @@ std::string Six(const std::string& v1, const std::string& v2_offset, const std::
 
 }  // namespace
 
-TEST_CASE("model bluerov2-heavy-6dof is accepted; an unknown model lists both",
+TEST_CASE("model bluerov2-heavy-6dof is accepted, an unknown model lists both",
           "[scenario][6dof]") {
   const Scenario s = ParseScenario(kBase + "model: bluerov2-heavy-6dof\n", kOrigin);
   CHECK(s.model == "bluerov2-heavy-6dof");
@@ -1239,7 +1239,7 @@ TEST_CASE("model bluerov2-heavy-6dof is accepted; an unknown model lists both",
   });
 }
 
-TEST_CASE("6-DOF: offset [x, y, z] sets the depth offset; initial_depth is read",
+TEST_CASE("6-DOF: offset [x, y, z] sets the depth offset, initial_depth is read",
           "[scenario][6dof]") {
   const Scenario s =
       ParseScenario(Six(", initial_depth: 2.5", "[0, 5, 1.5]", ", depth_m: 3"), kOrigin);
@@ -1371,7 +1371,7 @@ TEST_CASE("6-DOF: a depth offset that sends a vehicle below 100 m is rejected",
   CHECK_THAT(msg, Contains("below 100 m"));
 }
 
-TEST_CASE("attitude needs the 6-DOF model; vehicle describes only the 3-DOF model",
+TEST_CASE("attitude needs the 6-DOF model, vehicle describes only the 3-DOF model",
           "[scenario][6dof]") {
   CheckRejected({
       {kBase + "attitude: {hold_level: false}\n", 7, "attitude",
