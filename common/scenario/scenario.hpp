@@ -1,6 +1,7 @@
 #pragma once
 // A scenario: everything one run needs, loaded from a YAML file
-// (deploy/scenarios/*.yaml) and validated once. docs/scenarios.md is the reference.
+// (deploy/scenarios/*.yaml) and validated once. docs/scenarios.md explains
+// the sections; docs/scenario-reference.md lists every key (generated).
 
 #include <cstdint>
 #include <map>
@@ -248,5 +249,10 @@ Scenario LoadScenario(const std::string& path);
 
 /// Same as LoadScenario from text; `origin` names the source in messages.
 Scenario ParseScenario(const std::string& yaml_text, const std::string& origin);
+
+/// Every key a scenario file may hold, with its type, default, range, unit
+/// and description, as Markdown: docs/scenario-reference.md, printed from the
+/// loader's own tables (common/scenario/scenario_schema.cpp).
+std::string ScenarioReferenceMarkdown();
 
 }  // namespace shoal

@@ -426,7 +426,8 @@ TEST_CASE("out-of-range values are rejected with the value", "[scenario]") {
        "0.003 s does not divide the control period 0.01 s"},
       {kBase + "rates: {integration_step_s: 0.02}\n", 7, "rates.integration_step_s",
        "does not divide"},
-      {kBase + "model: remus-6dof\n", 7, "model", "unsupported model 'remus-6dof'"},
+      {kBase + "model: remus-6dof\n", 7, "model",
+       "expected one of bluerov1-3dof | bluerov2-heavy-6dof, got 'remus-6dof'"},
       {kBase + "vehicle: {mass: [0, 20, 0.1]}\n", 7, "vehicle.mass[0]", "must be > 0, got 0"},
       {kBase + "vehicle: {damping: [1, -2, 0]}\n", 7, "vehicle.damping[1]", "must be >= 0, got -2"},
       {"name: t\nvehicles:\n  - {id: 0, leader: true}\n", 3, "vehicles[0].id",
@@ -602,7 +603,7 @@ TEST_CASE("channel and onboard sections: read, and bad values named", "[scenario
       {kBase + "channel:\n  camera: {loss: 0.9, burst_length: 2}\n", 8,
        "channel.camera.burst_length", "too short"},
       {kBase + "channel:\n  own_state: {delay_s: -0.1}\n", 8, "channel.own_state.delay_s",
-       "must not be negative"},
+       "must be in [0, 60], got -0.1"},
       {kBase + "channel:\n  acoustic: {jitter_s: .nan}\n", 8, "channel.acoustic.jitter_s",
        "finite"},
       {kBase + "channel: {camera: {rate_hz: 5}}\n", 7, "channel.camera.rate_hz", "unknown key"},
@@ -1082,9 +1083,9 @@ TEST_CASE("obstacles[k].velocity: a drifting obstacle, at most 1.5 m/s", "[scena
       ParseScenario(kBase + "obstacles: [{center: [5, 5], velocity: [0, -1.5]}]\n", kOrigin));
   CheckRejected({
       {kBase + "obstacles:\n  - {center: [1, 1]}\n  - {center: [5, 5], velocity: [-2, 0]}\n", 9,
-       "obstacles[1].velocity", "speed 2 m/s exceeds 1.5 m/s"},
+       "obstacles[1].velocity", "norm must be <= 1.5, got 2"},
       {kBase + "obstacles: [{center: [5, 5], velocity: [0, -1.51]}]\n", 7, "obstacles[0].velocity",
-       "exceeds 1.5 m/s"},
+       "norm must be <= 1.5, got 1.51"},
       {kBase + "obstacles: [{center: [5, 5], velocity: [1]}]\n", 7, "obstacles[0].velocity",
        "expected a list of 2 numbers, got 1 number"},
   });
@@ -1235,7 +1236,7 @@ TEST_CASE("model bluerov2-heavy-6dof is accepted, an unknown model lists both",
   CHECK_FALSE(ParseScenario(kBase, kOrigin).six_dof());  // the default is the paper's 3-DOF model
   CheckRejected({
       {kBase + "model: remus-6dof\n", 7, "model",
-       "unsupported model 'remus-6dof'; available: bluerov1-3dof, bluerov2-heavy-6dof"},
+       "expected one of bluerov1-3dof | bluerov2-heavy-6dof, got 'remus-6dof'"},
   });
 }
 
@@ -1408,10 +1409,10 @@ TEST_CASE("controller.heave_q: read, passed to the heave law, non-positive rejec
   CHECK(c.heave.net_weight_n == Approx(13.5 * 9.82 - 1000.0 * 9.82 * 0.0134));
   CHECK(c.heave.mass_z == Approx(13.5 + 18.68));
   CheckRejected({
-      {Six("", "[0, 5]", "", "controller: {heave_q: [0, 1]}\n"), 8, "controller",
-       "'controller.heave_q' ="},
-      {Six("", "[0, 5]", "", "controller: {heave_q: [1, -1]}\n"), 8, "controller",
-       "must be finite and positive"},
+      {Six("", "[0, 5]", "", "controller: {heave_q: [0, 1]}\n"), 8, "controller.heave_q[0]",
+       "must be > 0, got 0"},
+      {Six("", "[0, 5]", "", "controller: {heave_q: [1, -1]}\n"), 8, "controller.heave_q[1]",
+       "must be > 0, got -1"},
       {Six("", "[0, 5]", "", "controller: {heave_q: [1, 2, 3]}\n"), 8, "controller.heave_q",
        "expected a list of 2 numbers, got 3"},
   });
