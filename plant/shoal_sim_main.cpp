@@ -14,6 +14,15 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   app.add_option("--out", out_dir, "run folder to write (telemetry.csv, summary.json, ...)");
+  // Runs while the flags are parsed, before the scenario is required (as --help does).
+  app.add_flag_callback(
+      "--schema-markdown",
+      [] {
+        std::cout << shoal::ScenarioReferenceMarkdown();
+        throw CLI::Success();
+      },
+      "print every scenario key with its type, default, range and unit as Markdown "
+      "(docs/scenario-reference.md) and exit");
   CLI11_PARSE(app, argc, argv);
   try {
     const shoal::Scenario s = shoal::LoadScenario(scenario_path);
