@@ -438,7 +438,8 @@ TEST_CASE("own state: rejected inputs leave the sample unchanged", "[own_state]"
   CHECK(std::abs(psi - 0.4) > 1e-3);
 }
 
-TEST_CASE("own state: the heading wraps into (-pi, pi]", "[own_state]") {
+TEST_CASE("own state: the heading wraps into the half-open interval from -pi to pi",
+          "[own_state]") {
   const OwnModel m;
   const OwnStatePredictor p = With(m, {{0.0, {0.0, 0.0, 4.0}}});
   SECTION("past +pi") {

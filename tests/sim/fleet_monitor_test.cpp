@@ -68,7 +68,7 @@ TEST_CASE("fleet: states are tracked per drone and a status of another run marks
   CHECK(g.fleet.StateOf(3) == DroneState::kStarting);
 }
 
-TEST_CASE("fleet: a state or detail change is an event; a repeat is not", "[fleet]") {
+TEST_CASE("fleet: a state or detail change is an event, a repeat is not", "[fleet]") {
   Fixture f;
   f.fleet.OnStatus(Status(2, DroneState::kRunning, 12, kRun, "running"), 0.0);
   f.fleet.OnStatus(Status(2, DroneState::kRunning, 12, kRun, "running"), 0.0);
@@ -182,7 +182,7 @@ TEST_CASE("fleet: a new process is a rejoin, armed once when it is ready", "[fle
 }
 
 TEST_CASE(
-    "fleet: the rows tell who leads; a hand-over degrades the run, the hand-back does not "
+    "fleet: the rows tell who leads, a hand-over degrades the run, the hand-back does not "
     "count twice",
     "[fleet]") {
   Fixture f;

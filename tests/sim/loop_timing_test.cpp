@@ -22,7 +22,7 @@ TEST_CASE("loop timing: nearest-rank quantiles", "[loop_timing]") {
   CHECK(QuantileInPlace(w, 0.5) == 50.0);
 }
 
-TEST_CASE("loop timing: a period's figures cover only its own samples; the run's all of them",
+TEST_CASE("loop timing: a period's figures cover only its own samples, the run's all of them",
           "[loop_timing]") {
   LoopTiming t;
   t.Reserve(1000, 100, 64);

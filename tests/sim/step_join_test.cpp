@@ -82,7 +82,7 @@ TEST_CASE(
   CHECK(j.ExpectTruth(100, kWait + 1) == true);
 }
 
-TEST_CASE("step join: samples in any order keep the newest; a late one does not rewind",
+TEST_CASE("step join: samples in any order keep the newest, a late one does not rewind",
           "[step_join]") {
   StepJoin j(1, kWait, 10);
   j.Start(0);

@@ -890,7 +890,7 @@ TEST_CASE("6-DOF: heave command sign: tau_z > 0 goes deeper, < 0 rises (NED z do
   CHECK(up.truth()[0].state.w == Approx(-0.2464).margin(0.01));
 }
 
-TEST_CASE("6-DOF: surge with heave pitches a passive vehicle; the autopilot keeps it level",
+TEST_CASE("6-DOF: surge with heave pitches a passive vehicle, the autopilot keeps it level",
           "[world][6dof]") {
   World passive(SixAlone("attitude: {hold_level: false}\n"));
   World held(SixAlone());
