@@ -34,18 +34,16 @@ import json
 import os
 import platform
 import re
-import shutil
 import statistics
 import subprocess
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-LAUNCHER = ROOT / "deploy" / "launch.py"
-MAKE_SWARM = ROOT / "deploy" / "scripts" / "make_swarm.py"
-PAPER = ROOT / "deploy" / "scenarios" / "paper-formation.yaml"
-DDS_CONFIG = ROOT / "deploy" / "cyclonedds-loopback.xml"
-KEYSTORE = ROOT / "deploy" / "keystore.py"
+from shoal_deploy import children, keystore, paths, runs
+from shoal_deploy.constants import EXIT_ERROR, EXIT_OK, MAX_DOMAIN, TERM_GRACE_S
+
+PAPER = paths.SCENARIOS / "paper-formation.yaml"
+DDS_CONFIG = paths.LOOPBACK_DDS_CONFIG
 LOCKSTEP_S = 30.0
 PING_S = 6
 
@@ -63,8 +61,7 @@ def ddsperf(domain: int, seconds: int) -> dict:
         r = subprocess.run(["ddsperf", "-i", str(domain), "-D", str(seconds), "ping"], env=env,
                            capture_output=True, text=True, timeout=seconds + 30, check=False)
     finally:
-        pong.terminate()
-        pong.wait(timeout=10)
+        children.end(pong, TERM_GRACE_S)
     p50, p99 = [], []
     for line in r.stdout.splitlines():
         m = re.search(r"size 12 .* 50% ([0-9.]+)us .* 99% ([0-9.]+)us", line)
@@ -80,22 +77,21 @@ def ddsperf(domain: int, seconds: int) -> dict:
 
 
 def launch(scenario: Path, out: Path, domain: int, bin_dir: Path, *args: str) -> dict:
-    r = subprocess.run([sys.executable, str(LAUNCHER), str(scenario), "--out", str(out),
+    r = subprocess.run([sys.executable, str(paths.LAUNCHER), str(scenario), "--out", str(out),
                         "--domain", str(domain), "--bin-dir", str(bin_dir), "--no-plot",
                         "--quiet", *args], capture_output=True, text=True, check=False,
                        env=dict(os.environ, CYCLONEDDS_URI=f"file://{DDS_CONFIG}"))
-    summary = out / "summary.json"
-    if not summary.is_file():
+    s = runs.read_summary(out)
+    if s is None:
         raise BenchError(f"{scenario.name}: no summary (exit {r.returncode}):\n{r.stderr}")
-    s = json.loads(summary.read_text())
     s["_exit"] = r.returncode
-    s["_processes"] = json.loads((out / "logs" / "processes.json").read_text())
+    s["_processes"] = json.loads((out / runs.LOGS / runs.PROCESSES).read_text())
     return s
 
 
 def swarm(n: int, seconds: float, folder: Path) -> Path:
     path = folder / f"grid-{n}.yaml"
-    subprocess.run([sys.executable, str(MAKE_SWARM), "--drones", str(n), "--shape", "grid",
+    subprocess.run([sys.executable, str(paths.MAKE_SWARM), "--drones", str(n), "--shape", "grid",
                     "--duration", f"{seconds:g}", "--out", str(path)], check=True)
     return path
 
@@ -119,7 +115,7 @@ def main(argv: list[str]) -> int:
     p.add_argument("--out", type=Path, help="output folder (default runs/bench-<date>-<time>)")
     p.add_argument("--domain", type=int, default=98, help="DDS domain for the runs (and "
                    "domain - 1 for ddsperf; default 98)")
-    p.add_argument("--bin-dir", type=Path, default=ROOT / "build" / "bin")
+    p.add_argument("--bin-dir", type=Path, default=paths.BIN_DIR)
     p.add_argument("--no-security", action="store_true",
                    help="skip the secure runs (the cost of DDS Security)")
     a = p.parse_args(argv)
@@ -131,12 +127,12 @@ def main(argv: list[str]) -> int:
         p.error(f"--sizes {a.sizes}: every size must be within 2-100")
     if not 5.0 <= a.realtime_s <= 3600.0:
         p.error(f"--realtime-s {a.realtime_s}: must be within 5-3600")
-    if not 1 <= a.domain <= 232:
-        p.error(f"--domain {a.domain}: must be within 1-232")
+    if not 1 <= a.domain <= MAX_DOMAIN:
+        p.error(f"--domain {a.domain}: must be within 1-{MAX_DOMAIN}")
     for tool in ("ddsperf",):
         if subprocess.run(["which", tool], capture_output=True).returncode != 0:
             p.error(f"{tool} is not installed (deploy/setup.sh installs cyclonedds-tools)")
-    out = a.out or Path("runs") / f"bench-{datetime.datetime.now():%Y%m%d-%H%M%S}"
+    out = a.out or paths.stamped_run_folder("bench")
     out = out.resolve()
     out.mkdir(parents=True, exist_ok=True)
     bin_dir = a.bin_dir.resolve()
@@ -170,22 +166,20 @@ def main(argv: list[str]) -> int:
     except BenchError as e:
         print(f"shoal-bench: {e}", file=sys.stderr)
         (out / "bench.json").write_text(json.dumps(res, indent=1) + "\n")
-        return 1
+        return EXIT_ERROR
     (out / "bench.json").write_text(json.dumps(res, indent=1) + "\n")
     print(table(res))
     note(f"everything in {out}")
-    return 0
+    return EXIT_OK
 
 
 def security(a, out: Path, bin_dir: Path, res: dict, sizes: list[int], note) -> list[dict]:
     """Secure runs beside their plain twins: the paper mission and 3 drones at 100 Hz."""
     ks = out / "keystore"
-    r = subprocess.run([sys.executable, str(KEYSTORE), "make", str(ks), "--drones", "1,2,3",
-                        "--domains", str(a.domain), "--force"],
-                       capture_output=True, text=True, check=False)
-    if r.returncode != 0:
-        raise BenchError(f"keystore: {r.stderr.strip()}")
-    shutil.rmtree(ks / "ca")  # the CA keys are not needed to run, and not kept
+    try:
+        keystore.make_run_keystore(ks, [1, 2, 3], a.domain)  # the CA keys are not kept
+    except keystore.KeystoreError as e:
+        raise BenchError(f"keystore: {e}") from None
     note("lockstep with DDS Security, the paper's formation mission")
     plain = res["lockstep"][0]
     s = launch(PAPER, out / "secure-lockstep-paper", a.domain, bin_dir, "--keystore", str(ks))

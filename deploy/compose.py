@@ -34,20 +34,18 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-DOCKERFILE = ROOT / "deploy" / "containers" / "Dockerfile"
-CONTAINERS_CONF = ROOT / "deploy" / "containers" / "containers.conf"
-BASE_IMAGE_SCRIPT = ROOT / "deploy" / "containers" / "base-image.sh"
-NETWORK_DDS_CONFIG = ROOT / "deploy" / "cyclonedds-network.xml"
-PLOT_SCRIPT = ROOT / "deploy" / "scripts" / "plot_run.py"
+from shoal_deploy import keystore, paths, runs
+from shoal_deploy.constants import (CLEAN_EXITS, CONTAINER_STOP_GRACE_S, EXIT_ERROR,
+                                    EXIT_GRACE_S, EXIT_INTERRUPTED, EXIT_OK, MAX_DOMAIN)
+
+DOCKERFILE = paths.CONTAINERS / "Dockerfile"
+CONTAINERS_CONF = paths.CONTAINERS / "containers.conf"
+BASE_IMAGE_SCRIPT = paths.CONTAINERS / "base-image.sh"
 DEFAULT_IMAGE = "shoal:latest"
 BASE_IMAGE = "shoal-debian:bookworm"
 # The unprivileged user the image runs as (Dockerfile's SHOAL_UID).
 IMAGE_UID = 10001
-KEYSTORE = ROOT / "deploy" / "keystore.py"
 KEYSTORE_IN_CONTAINER = "/etc/shoal/keystore"
-KEYSTORE_SHARED = ("identity_ca.pem", "permissions_ca.pem", "governance.p7s")
-EXIT_GRACE_S = 20.0  # after the supervisor ends, the others get this long to leave
 SCENARIO_IN_CONTAINER = "/etc/shoal/scenario.yaml"
 DDS_CONFIG_IN_CONTAINER = "/etc/shoal/cyclonedds.xml"
 
@@ -114,7 +112,7 @@ def build_image(image: str, base: str | None, quiet: bool) -> None:
         else:
             base = "debian:bookworm"
     argv = [eng, "build", "-f", str(DOCKERFILE), "--build-arg", f"BASE_IMAGE={base}",
-            "--build-arg", f"SHOAL_UID={IMAGE_UID}", "-t", image, str(ROOT)]
+            "--build-arg", f"SHOAL_UID={IMAGE_UID}", "-t", image, str(paths.ROOT)]
     if quiet:
         argv.insert(2, "-q")
     print(f"shoal-compose: building {image} from {base} with {eng}", file=sys.stderr, flush=True)
@@ -130,13 +128,12 @@ def vehicle_ids(scenario: Path, bin_dir: Path) -> list[int]:
     """Vehicle ids, leader first: from the supervisor's validating loader when
     it is built here, else from the YAML (the supervisor in the swarm
     validates the file again before anything starts)."""
-    supervisor = bin_dir / "shoal-supervisor"
-    if supervisor.is_file() and os.access(supervisor, os.X_OK):
-        r = subprocess.run([str(supervisor), str(scenario), "--print-vehicles"],
-                           capture_output=True, text=True, check=False)
-        if r.returncode != 0:
-            raise ComposeError(r.stderr.strip() or f"{scenario}: invalid scenario")
-        return [int(x) for x in r.stdout.split()]
+    supervisor = paths.find_binary(bin_dir, "shoal-supervisor")
+    if supervisor is not None:
+        try:
+            return runs.vehicle_ids(supervisor, scenario)
+        except runs.ScenarioRefused as e:
+            raise ComposeError(str(e)) from None
     import yaml  # python3-yaml; only needed without a local build
     try:
         doc = yaml.safe_load(scenario.read_text())
@@ -199,7 +196,8 @@ def compose_text(project: str, ids: list[int], image: str, domain: int, run_name
             # The shared public files and this service's own identity only:
             # no container holds another process's key.
             ks = KEYSTORE_IN_CONTAINER
-            extra_mounts = [*extra_mounts, *[f"./keystore/{f}:{ks}/{f}:ro" for f in KEYSTORE_SHARED],
+            extra_mounts = [*extra_mounts,
+                            *[f"./keystore/{f}:{ks}/{f}:ro" for f in keystore.SHARED_FILES],
                             f"./keystore/{name}:{ks}/{name}:ro"]
         lines.append(f"  {name}:")
         lines.append(f"    image: {quote(image)}")
@@ -210,7 +208,7 @@ def compose_text(project: str, ids: list[int], image: str, domain: int, run_name
         lines.append(f"    volumes: {flow([*mounts, *extra_mounts])}")
         lines.append(f"    restart: {quote(restart)}")
         lines.append("    stop_signal: SIGINT")
-        lines.append("    stop_grace_period: 15s")
+        lines.append(f"    stop_grace_period: {CONTAINER_STOP_GRACE_S}s")
         if depends:
             lines.append(f"    depends_on: {flow(list(depends))}")
         lines.append("")
@@ -239,15 +237,13 @@ def make_keystore(ks: Path, ids: list[int], domain: int) -> None:
     namespace (`podman unshare chown`) for a rootless engine. The CA keys are
     not kept: the swarm does not need them.
     """
-    if domain > 230:
-        raise ComposeError(f"--secure: domain {domain} is above 230, where Cyclone's DDS "
-                           f"Security documents stop; pick --domain 0-230")
-    r = subprocess.run([sys.executable, str(KEYSTORE), "make", str(ks), "--drones",
-                        ",".join(map(str, ids)), "--domains", str(domain), "--force"],
-                       capture_output=True, text=True, check=False)
-    if r.returncode != 0:
-        raise ComposeError(f"--secure: {r.stderr.strip()}")
-    shutil.rmtree(ks / "ca")
+    why = keystore.domain_problem(domain)
+    if why:
+        raise ComposeError(f"--secure: {why}")
+    try:
+        keystore.make_run_keystore(ks, ids, domain)
+    except keystore.KeystoreError as e:
+        raise ComposeError(f"--secure: {e}") from None
     identities = [d for d in ks.iterdir() if (d / "key.pem").is_file()]
     if os.geteuid() == 0:
         for d in identities:
@@ -269,11 +265,11 @@ def generate(a: argparse.Namespace) -> int:
     scenario = a.scenario.resolve()
     if not scenario.is_file():
         raise ComposeError(f"scenario {a.scenario}: no such file")
-    if not 0 <= a.domain <= 232:
-        raise ComposeError(f"--domain {a.domain}: must be within 0-232")
+    if not 0 <= a.domain <= MAX_DOMAIN:
+        raise ComposeError(f"--domain {a.domain}: must be within 0-{MAX_DOMAIN}")
     if not 0.01 <= a.rate <= 1000.0:
         raise ComposeError(f"--rate {a.rate}: must be within 0.01-1000")
-    dds_config = (a.dds_config or NETWORK_DDS_CONFIG).resolve()
+    dds_config = (a.dds_config or paths.NETWORK_DDS_CONFIG).resolve()
     if not dds_config.is_file():
         raise ComposeError(f"--dds-config {a.dds_config}: no such file")
     ids = vehicle_ids(scenario, a.bin_dir.resolve())
@@ -300,7 +296,7 @@ def generate(a: argparse.Namespace) -> int:
     print(f"shoal-compose: {compose}: plant, {len(ids)} drones, supervisor "
           f"(run folder runs/{run_name}){', DDS Security (keystore/)' if a.secure else ''}",
           file=sys.stderr)
-    return 0
+    return EXIT_OK
 
 
 # --- run -------------------------------------------------------------------
@@ -372,12 +368,12 @@ def run(a: argparse.Namespace) -> int:
             return
         print(f"\nshoal-compose: {signal.Signals(signum).name}, stopping the swarm",
               file=sys.stderr, flush=True)
-        subprocess.run([eng, "stop", "-t", "15", f"{project}-supervisor"],
+        subprocess.run([eng, "stop", "-t", str(CONTAINER_STOP_GRACE_S), f"{project}-supervisor"],
                        capture_output=True, env=container_env(), check=False,
                        start_new_session=True)
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    code = 1
+    code = EXIT_ERROR
     sup_code = None
     follow = None
     try:
@@ -413,7 +409,7 @@ def run(a: argparse.Namespace) -> int:
             for s in pending:
                 st = inspect_state(eng, f"{project}-{s}")
                 if st is None or st[0] in ("exited", "stopped", "dead"):
-                    if st is not None and st[1] not in (0, 130):
+                    if st is not None and st[1] not in CLEAN_EXITS:
                         bad.append((s, st[1]))
                 else:
                     still.append(s)
@@ -431,8 +427,8 @@ def run(a: argparse.Namespace) -> int:
             if n:
                 print(f"shoal-compose: {s} was restarted {n} time{'s' if n > 1 else ''} by its "
                       f"restart policy; log {out / 'logs' / (s + '.log')}", file=sys.stderr)
-        if code == 0 and (bad or pending):
-            code = 1
+        if code == EXIT_OK and (bad or pending):
+            code = EXIT_ERROR
     except ComposeError:
         if not interrupted:
             raise
@@ -453,7 +449,7 @@ def run(a: argparse.Namespace) -> int:
         if down.returncode != 0:
             print(f"shoal-compose: bringing the swarm down failed:\n"
                   f"{down.stderr.decode(errors='replace')}", file=sys.stderr)
-            code = code or 1
+            code = code or EXIT_ERROR
         # podman-compose 1.0 leaves the project's network behind.
         nets = subprocess.run([eng, "network", "ls", "--format", "{{.Name}}"],
                               capture_output=True, text=True, env=container_env(), check=False,
@@ -465,17 +461,17 @@ def run(a: argparse.Namespace) -> int:
         for s, h in old.items():
             signal.signal(s, h)
 
-    summary = out / "summary.json"
+    summary = out / runs.SUMMARY
     if summary.is_file() and not a.no_plot:
         r = subprocess.run(["/usr/bin/python3", "-c", "import matplotlib"], capture_output=True,
                            check=False)
         if r.returncode == 0:
-            subprocess.run(["/usr/bin/python3", str(PLOT_SCRIPT), str(out)], check=False,
+            subprocess.run(["/usr/bin/python3", str(paths.PLOT_RUN), str(out)], check=False,
                            stdout=subprocess.DEVNULL)
     sup = "did not end" if sup_code is None else f"exit status {sup_code}"
     print(f"shoal-compose: supervisor {sup}; run folder {out}", file=sys.stderr)
-    if interrupted and code in (0, 1):
-        code = 130
+    if interrupted and code in (EXIT_OK, EXIT_ERROR):
+        code = EXIT_INTERRUPTED
     return code
 
 
@@ -502,7 +498,7 @@ def main(argv: list[str]) -> int:
                     help="liveliness lease of every process (ms, default theirs: 500)")
     pg.add_argument("--dds-config", type=Path, help="Cyclone DDS XML for every container "
                     "(default: deploy/cyclonedds-network.xml)")
-    pg.add_argument("--bin-dir", type=Path, default=ROOT / "build" / "bin",
+    pg.add_argument("--bin-dir", type=Path, default=paths.BIN_DIR,
                     help="a local build whose shoal-supervisor validates the scenario")
     pg.add_argument("--force", action="store_true", help="overwrite an existing compose.yaml")
     pg.add_argument("--secure", action="store_true",
@@ -516,13 +512,13 @@ def main(argv: list[str]) -> int:
     try:
         if a.what == "image":
             build_image(a.tag, a.base, a.quiet)
-            return 0
+            return EXIT_OK
         if a.what == "generate":
             return generate(a)
         return run(a)
     except ComposeError as e:
         print(f"shoal-compose: {e}", file=sys.stderr)
-        return 1
+        return EXIT_ERROR
 
 
 if __name__ == "__main__":

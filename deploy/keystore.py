@@ -41,8 +41,11 @@ import sys
 import tempfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-SUPERVISOR = ROOT / "build" / "bin" / "shoal-supervisor"
+from shoal_deploy import paths, runs
+from shoal_deploy import keystore as run_keystore
+from shoal_deploy.constants import EXIT_ERROR, EXIT_OK, MAX_SECURE_DOMAIN
+from shoal_deploy.keystore import KeystoreError
+
 ORG = "shoal"
 CURVE = "prime256v1"
 
@@ -56,10 +59,6 @@ PLANT_SUBSCRIBE = [(["ThrustCommand", "AcousticOut"], "drone/*"),
 SUPERVISOR_PUBLISH = [(["ArmCommand"], "drone/*"), (["RunControl", "RecorderStatus"], None)]
 SUPERVISOR_SUBSCRIBE = [(["DroneTelemetry", "DroneStatus"], "drone/*"),
                         (["GroundTruth", "PlantStatus"], None)]
-
-
-class KeystoreError(Exception):
-    pass
 
 
 def openssl(*args: str, stdin: bytes | None = None) -> bytes:
@@ -191,21 +190,22 @@ def parse_ids(text: str) -> list[int]:
 def parse_domains(text: str) -> tuple[int, int]:
     m = re.fullmatch(r"(\d+)(?:-(\d+))?", text.strip())
     if not m:
-        raise argparse.ArgumentTypeError(f"'{text}': expected a domain id or a range like 0-232")
+        raise argparse.ArgumentTypeError(f"'{text}': expected a domain id or a range like "
+                                         f"0-{MAX_SECURE_DOMAIN}")
     lo = int(m.group(1))
     hi = int(m.group(2)) if m.group(2) else lo
-    if not 0 <= lo <= hi <= 230:
+    if not 0 <= lo <= hi <= MAX_SECURE_DOMAIN:
         raise argparse.ArgumentTypeError(
-            f"'{text}': domains must be within 0-230 (the documents' limit), low to high")
+            f"'{text}': domains must be within 0-{MAX_SECURE_DOMAIN} (the documents' limit), "
+            f"low to high")
     return lo, hi
 
 
 def scenario_ids(scenario: Path, supervisor: Path) -> list[int]:
-    r = subprocess.run([str(supervisor), str(scenario), "--print-vehicles"], capture_output=True,
-                       text=True, check=False)
-    if r.returncode != 0:
-        raise KeystoreError(r.stderr.strip() or f"cannot read {scenario}")
-    return [int(x) for x in r.stdout.split()]
+    try:
+        return runs.vehicle_ids(supervisor, scenario)
+    except runs.ScenarioRefused as e:
+        raise KeystoreError(str(e)) from None
 
 
 def make(out: Path, ids: list[int], days: int, domains: tuple[int, int], force: bool) -> None:
@@ -223,9 +223,9 @@ def make(out: Path, ids: list[int], days: int, domains: tuple[int, int], force: 
     sign(out, governance(lo, hi), out / "governance.p7s")
     now = datetime.datetime.now(datetime.timezone.utc).replace(microsecond=0)
     start, end = now - datetime.timedelta(minutes=5), now + datetime.timedelta(days=days)
-    grants = [("plant", PLANT_PUBLISH, PLANT_SUBSCRIBE, None),
-              ("supervisor", SUPERVISOR_PUBLISH, SUPERVISOR_SUBSCRIBE, None)]
-    grants += [(f"drone-{i}", DRONE_PUBLISH, DRONE_SUBSCRIBE, i) for i in ids]
+    grants = [(run_keystore.PLANT, PLANT_PUBLISH, PLANT_SUBSCRIBE, None),
+              (run_keystore.SUPERVISOR, SUPERVISOR_PUBLISH, SUPERVISOR_SUBSCRIBE, None)]
+    grants += [(run_keystore.drone_identity(i), DRONE_PUBLISH, DRONE_SUBSCRIBE, i) for i in ids]
     for name, pub, sub, drone_id in grants:
         make_identity(out, name, days)
         sign(out, permissions(name, pub, sub, drone_id, lo, hi, start, end),
@@ -245,7 +245,7 @@ def check(out: Path, margin_days: float) -> list[str]:
     """Every problem of the keystore, one line each (empty: all good)."""
     problems = []
     limit = datetime.datetime.now(datetime.timezone.utc) + datetime.timedelta(days=margin_days)
-    for f in ("identity_ca.pem", "permissions_ca.pem", "governance.p7s"):
+    for f in run_keystore.SHARED_FILES:
         if not (out / f).is_file():
             problems.append(f"{out / f}: missing")
     if problems:
@@ -303,10 +303,11 @@ def main(argv: list[str]) -> int:
     who.add_argument("--scenario", type=Path, help="take the drone ids from a scenario")
     m.add_argument("--days", type=int, default=30, help="validity of certificates and "
                    "permissions (default 30; -1 makes them expired, for tests)")
-    m.add_argument("--domains", type=parse_domains, default=(0, 230),
-                   help="DDS domain id or range the documents allow (default 0-230; Cyclone's "
-                        "security documents stop at 230)")
-    m.add_argument("--supervisor", type=Path, default=SUPERVISOR,
+    m.add_argument("--domains", type=parse_domains, default=(0, MAX_SECURE_DOMAIN),
+                   help=f"DDS domain id or range the documents allow (default "
+                        f"0-{MAX_SECURE_DOMAIN}; Cyclone's security documents stop at "
+                        f"{MAX_SECURE_DOMAIN})")
+    m.add_argument("--supervisor", type=Path, default=paths.SUPERVISOR,
                    help="shoal-supervisor, to read --scenario")
     m.add_argument("--force", action="store_true", help="replace a non-empty DIR")
     c = sub.add_parser("check", help="verify a keystore")
@@ -320,17 +321,17 @@ def main(argv: list[str]) -> int:
                 p.error(f"--days {a.days}: must be within 1-3650 (or -1)")
             ids = a.drones if a.drones else scenario_ids(a.scenario, a.supervisor)
             make(a.dir.resolve(), ids, a.days, a.domains, a.force)
-            return 0
+            return EXIT_OK
         problems = check(a.dir.resolve(), a.margin_days)
         for line in problems:
             print(f"shoal-keystore: {line}", file=sys.stderr)
         if not problems:
             print(f"shoal-keystore: {a.dir}: every signature and certificate verifies, nothing "
                   f"expires within {a.margin_days:g} days", file=sys.stderr)
-        return 1 if problems else 0
+        return EXIT_ERROR if problems else EXIT_OK
     except (KeystoreError, OSError) as e:
         print(f"shoal-keystore: {e}", file=sys.stderr)
-        return 1
+        return EXIT_ERROR
 
 
 if __name__ == "__main__":

@@ -37,35 +37,25 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import ctypes
-import datetime
 import difflib
 import json
 import os
 import random
 import re
-import shutil
 import signal
 import subprocess
 import sys
-import threading
 import time
 import xml.parsers.expat
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import netns
+from shoal_deploy import children, keystore, paths, runs
+from shoal_deploy.children import Child
+from shoal_deploy.constants import (AUTO_DOMAINS, CLEAN_EXITS, EXIT_BAD_INPUT, EXIT_ERROR,
+                                    EXIT_GRACE_S, EXIT_INTERRUPTED, EXIT_OK, MAX_DOMAIN,
+                                    TERM_GRACE_S)
 
-ROOT = Path(__file__).resolve().parent.parent
-DEFAULT_DDS_CONFIG = ROOT / "deploy" / "cyclonedds-loopback.xml"
-NETWORK_DDS_CONFIG = ROOT / "deploy" / "cyclonedds-network.xml"
-PLOT_SCRIPT = ROOT / "deploy" / "scripts" / "plot_run.py"
-KEYSTORE = ROOT / "deploy" / "keystore.py"
-# Domains the launcher picks from when none is given; the system tests use
-# 100-199, so the two never meet on one machine.
-AUTO_DOMAINS = range(1, 100)
-EXIT_GRACE_S = 15.0  # after the supervisor ends, the others get this long to leave
-TERM_GRACE_S = 5.0   # after SIGTERM, before SIGKILL
 RESPAWN_BACKOFF_S = (0.5, 8.0)  # first delay, cap; doubles after each respawn
 # The elements Cyclone DDS (0.10, Debian's) takes under //CycloneDDS/Domain
 # (its configuration reference; it has no ThreadPool any more). It also takes
@@ -73,14 +63,6 @@ RESPAWN_BACKOFF_S = (0.5, 8.0)  # first delay, cap; doubles after each respawn
 DDS_DOMAIN_ELEMENTS = ("Compatibility", "Discovery", "General", "Internal", "Partitioning",
                        "Security", "SharedMemory", "SSL", "Sizing", "TCP", "Threads", "Tracing")
 DDS_CHECK_TIMEOUT_S = 20.0  # Cyclone's own parse takes milliseconds
-
-_PR_SET_PDEATHSIG = 1
-
-
-def _die_with_parent() -> None:
-    """preexec_fn: the child gets SIGTERM when the launcher dies."""
-    libc = ctypes.CDLL(None, use_errno=True)
-    libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
 
 
 class Interrupted(Exception):
@@ -281,80 +263,9 @@ def check_dds_config(uri: str, domain: int, network_here: bool = True) -> list[s
     return cyclone_config_problems(uri, domain, label, network_here)
 
 
-@dataclass
-class Child:
-    name: str
-    argv: list[str]
-    log_path: Path
-    proc: subprocess.Popen | None = None
-    tee_threads: list[threading.Thread] = field(default_factory=list)
-    reported: bool = False
-    respawnable: bool = False
-    respawns: int = 0                 # times started again
-    respawn_at: float | None = None   # monotonic time of the next start
-    exits: list[str] = field(default_factory=list)  # how earlier processes ended
-    cpu_s: float = 0.0         # CPU time (user + system) of this process so far
-    cpu_before_s: float = 0.0  # of its earlier incarnations (respawns)
-    peak_rss_kb: int = 0       # the largest resident set seen (VmHWM), any incarnation
-
-    def sample(self) -> None:
-        """Reads CPU time and peak RSS from /proc; also from a process that
-        has exited but is not reaped yet (waitid WNOWAIT), so the last CPU
-        figure is exact. Call before anything that may reap the process."""
-        p = self.proc
-        if p is None or p.returncode is not None:
-            return
-        try:
-            os.waitid(os.P_PID, p.pid, os.WEXITED | os.WNOHANG | os.WNOWAIT)
-            with open(f"/proc/{p.pid}/stat") as f:
-                fields = f.read().rsplit(")", 1)[1].split()
-            ticks = os.sysconf("SC_CLK_TCK")
-            self.cpu_s = (int(fields[11]) + int(fields[12])) / ticks
-            with open(f"/proc/{p.pid}/status") as f:
-                for line in f:
-                    if line.startswith("VmHWM:"):
-                        self.peak_rss_kb = max(self.peak_rss_kb, int(line.split()[1]))
-        except (OSError, ChildProcessError, ValueError, IndexError):
-            pass
-
-    def poll(self):
-        self.sample()
-        return self.proc.poll()
-
-    def describe_exit(self) -> str:
-        rc = self.proc.returncode if self.proc else None
-        if rc is None:
-            return "running"
-        if rc < 0:
-            try:
-                return f"killed by {signal.Signals(-rc).name}"
-            except ValueError:
-                return f"killed by signal {-rc}"
-        return f"exit status {rc}"
-
-
-def _tee(src, sinks) -> None:
-    """Copies a child's output byte-wise (progress lines use '\\r') to sinks."""
-    fd = src.fileno()
-    while True:
-        try:
-            chunk = os.read(fd, 65536)
-        except OSError:
-            break
-        if not chunk:
-            break
-        for sink in sinks:
-            try:
-                sink.write(chunk)
-                sink.flush()
-            except (OSError, ValueError):
-                pass
-    src.close()
-
-
 def find_binary(bin_dir: Path, name: str) -> Path:
-    path = bin_dir / name
-    if not (path.is_file() and os.access(path, os.X_OK)):
+    path = paths.find_binary(bin_dir, name)
+    if path is None:
         raise LaunchError(f"{name} not found in {bin_dir} (build first: deploy/build.sh, "
                           f"or pass --bin-dir)")
     return path
@@ -362,11 +273,10 @@ def find_binary(bin_dir: Path, name: str) -> Path:
 
 def vehicle_ids(supervisor: Path, scenario: Path) -> list[int]:
     """The scenario's vehicle ids, as the supervisor's validated loader reads them."""
-    r = subprocess.run([str(supervisor), str(scenario), "--print-vehicles"],
-                       capture_output=True, text=True, check=False)
-    if r.returncode != 0:
-        raise BadScenario(r.stderr.strip() or f"cannot read {scenario}")
-    ids = [int(line) for line in r.stdout.split()]
+    try:
+        ids = runs.vehicle_ids(supervisor, scenario)
+    except runs.ScenarioRefused as e:
+        raise BadScenario(str(e)) from None
     if not ids:
         raise LaunchError(f"{scenario}: no vehicles")
     return ids
@@ -382,13 +292,13 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                    help="run folder (default: runs/<scenario>-<date>-<time> in the current "
                         "directory)")
     p.add_argument("--domain", type=int,
-                   help=f"DDS domain id 0-232 (default: a random one in "
+                   help=f"DDS domain id 0-{MAX_DOMAIN} (default: a random one in "
                         f"{AUTO_DOMAINS.start}-{AUTO_DOMAINS.stop - 1})")
     p.add_argument("--clock", choices=["lockstep", "realtime"],
                    help="override the scenario's clock")
     p.add_argument("--rate", type=float, default=1.0,
                    help="realtime: simulated seconds per wall-clock second (default 1)")
-    p.add_argument("--bin-dir", type=Path, default=ROOT / "build" / "bin",
+    p.add_argument("--bin-dir", type=Path, default=paths.BIN_DIR,
                    help="where shoal-plant, shoal-drone and shoal-supervisor are "
                         "(default: build/bin)")
     p.add_argument("--dds-config", type=Path,
@@ -436,8 +346,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--quiet", action="store_true",
                    help="do not echo the supervisor's output (it is still logged)")
     a = p.parse_args(argv)
-    if a.domain is not None and not 0 <= a.domain <= 232:
-        p.error(f"--domain {a.domain}: must be within 0-232")
+    if a.domain is not None and not 0 <= a.domain <= MAX_DOMAIN:
+        p.error(f"--domain {a.domain}: must be within 0-{MAX_DOMAIN}")
     if not 0.01 <= a.rate <= 1000.0:
         p.error(f"--rate {a.rate}: must be within 0.01-1000")
     if not a.scenario.is_file():
@@ -488,34 +398,12 @@ class Launcher:
         self.children.append(child)
 
     def spawn(self, child: Child, echo: bool, append: bool) -> None:
-        env = self.env
-        log = open(child.log_path, "ab" if append else "wb")
-        if echo:
-            child.proc = subprocess.Popen(child.argv, env=env, stdin=subprocess.DEVNULL,
-                                          stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                          preexec_fn=_die_with_parent, process_group=0)
-            for src, term in ((child.proc.stdout, sys.stdout.buffer),
-                              (child.proc.stderr, sys.stderr.buffer)):
-                t = threading.Thread(target=_tee, args=(src, [log, term]), daemon=True)
-                t.start()
-                child.tee_threads.append(t)
-        else:
-            child.proc = subprocess.Popen(child.argv, env=env, stdin=subprocess.DEVNULL,
-                                          stdout=log, stderr=subprocess.STDOUT,
-                                          preexec_fn=_die_with_parent, process_group=0)
-            log.close()
+        child.start(self.env, echo, append)
 
     def ended_early(self, c: Child) -> bool:
         """Whether a process that ended before the supervisor did so badly."""
         rc = c.proc.returncode
-        return not (rc == 0 or (rc == 130 and self.interrupts))
-
-    def tail(self, c: Child) -> str:
-        try:
-            lines = c.log_path.read_text(errors="replace").splitlines()
-            return "\n".join("    " + line for line in lines[-5:])
-        except OSError:
-            return ""
+        return not (rc == EXIT_OK or (rc == EXIT_INTERRUPTED and self.interrupts))
 
     def maybe_respawn(self, c: Child) -> bool:
         """Schedules or performs a respawn of a drone that died; whether it did."""
@@ -527,7 +415,7 @@ class Launcher:
             first, cap = RESPAWN_BACKOFF_S
             delay = min(cap, first * 2 ** c.respawns)
             c.exits.append(c.describe_exit())
-            tail = self.tail(c)
+            tail = c.tail()
             print(f"shoal-launch: {c.name} ended early ({c.describe_exit()}); starting it again "
                   f"in {delay:g} s ({c.respawns + 1} of {self.args.respawn}); log {c.log_path}"
                   + (f"\n{tail}" if tail else ""), file=sys.stderr, flush=True)
@@ -556,9 +444,9 @@ class Launcher:
         rc = c.proc.returncode
         if c is self.supervisor or rc == 0:
             return
-        if rc == 130 and self.interrupts:
+        if rc == EXIT_INTERRUPTED and self.interrupts:
             return
-        tail = self.tail(c)
+        tail = c.tail()
         spent = (" (no respawns left)"
                  if c.respawnable and self.args.respawn and c.respawns >= self.args.respawn
                  else "")
@@ -578,9 +466,9 @@ class Launcher:
         if a.dds_config is not None:
             env["CYCLONEDDS_URI"] = f"file://{a.dds_config.resolve()}"
         elif a.netns:
-            env["CYCLONEDDS_URI"] = f"file://{NETWORK_DDS_CONFIG}"
+            env["CYCLONEDDS_URI"] = f"file://{paths.NETWORK_DDS_CONFIG}"
         elif not env.get("CYCLONEDDS_URI"):
-            env["CYCLONEDDS_URI"] = f"file://{DEFAULT_DDS_CONFIG}"
+            env["CYCLONEDDS_URI"] = f"file://{paths.LOOPBACK_DDS_CONFIG}"
         # Checked before anything starts (and before the run folder exists);
         # --discovery unicast writes its own configuration below. Across
         # network namespaces, only the configuration itself is Cyclone's to
@@ -593,8 +481,7 @@ class Launcher:
         ids = vehicle_ids(supervisor, scenario)
         out = a.out
         if out is None:
-            stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
-            out = Path("runs") / f"{scenario.stem}-{stamp}"
+            out = paths.stamped_run_folder(scenario.stem)
         out = out.resolve()
         logs = out / "logs"
         logs.mkdir(parents=True, exist_ok=True)
@@ -644,24 +531,21 @@ class Launcher:
         """The keystore to run with: --keystore (checked to hold every identity), or a new one."""
         if a.keystore is not None:
             ks = a.keystore.resolve()
-            missing = [n for n in ["plant", "supervisor", *[f"drone-{i}" for i in ids]]
-                       if not (ks / n / "cert.pem").is_file()]
+            missing = keystore.missing_identities(ks, ids)
             if missing:
                 raise LaunchError(f"--keystore {ks}: no identity for {', '.join(missing)} "
                                   f"(make one with deploy/keystore.py make --scenario "
                                   f"{scenario})")
             return ks
-        if domain > 230:
-            raise LaunchError(f"--secure: domain {domain} is above 230, where Cyclone's DDS "
-                              f"Security documents stop; pick --domain 0-230")
+        why = keystore.domain_problem(domain)
+        if why:
+            raise LaunchError(f"--secure: {why}")
         ks = out / "keystore"
-        r = subprocess.run([sys.executable, str(KEYSTORE), "make", str(ks), "--drones",
-                            ",".join(map(str, ids)), "--domains", str(domain), "--force"],
-                           capture_output=True, text=True, check=False)
-        if r.returncode != 0:
-            raise LaunchError(f"--secure: cannot make a keystore: {r.stderr.strip()}")
-        # The run needs no CA key: none is left in the run folder.
-        shutil.rmtree(ks / "ca")
+        try:
+            # The run needs no CA key: none is left in the run folder.
+            keystore.make_run_keystore(ks, ids, domain)
+        except keystore.KeystoreError as e:
+            raise LaunchError(f"--secure: cannot make a keystore: {e}") from None
         return ks
 
     def run_on(self, hosts, a, env, plant, drone, supervisor, scenario, ids, domain,
@@ -681,14 +565,8 @@ class Launcher:
         except Interrupted:
             print("shoal-launch: interrupted while starting; stopping what runs",
                   file=sys.stderr, flush=True)
-            self.stop_all(signal.SIGINT)
-            for c in self.children:
-                try:
-                    c.proc.wait(timeout=TERM_GRACE_S)
-                except subprocess.TimeoutExpired:
-                    c.proc.kill()
-                    c.proc.wait()
-            return 130
+            children.stop([c.proc for c in self.children], TERM_GRACE_S, signal.SIGINT)
+            return EXIT_INTERRUPTED
         code = self.supervise(out)
         if self.hosts is not None:
             dropped = self.hosts.dropped()
@@ -702,7 +580,7 @@ class Launcher:
                  "peak_rss_mb": round(c.peak_rss_kb / 1024, 2), "exit": c.describe_exit(),
                  "respawns": c.respawns} for c in self.children]
         try:
-            (out / "logs" / "processes.json").write_text(json.dumps(rows, indent=1) + "\n")
+            (out / runs.LOGS / runs.PROCESSES).write_text(json.dumps(rows, indent=1) + "\n")
         except OSError as e:
             print(f"shoal-launch: cannot write processes.json: {e}", file=sys.stderr)
         drones = [r for r in rows if r["name"].startswith("drone")]
@@ -719,12 +597,7 @@ class Launcher:
         return self.hosts.wrap(host, argv) if self.hosts is not None else argv
 
     def stop_all(self, sig) -> None:
-        for c in self.children:
-            if c.proc and c.proc.poll() is None:
-                try:
-                    c.proc.send_signal(sig)
-                except ProcessLookupError:
-                    pass
+        children.signal_all([c.proc for c in self.children], sig)
 
     def start_all(self, a, env, plant, drone, supervisor, scenario, ids, domain, out) -> None:
         logs = out / "logs"
@@ -746,7 +619,7 @@ class Launcher:
         if a.clock:
             sup_argv += ["--clock", a.clock]
         if not a.no_plot:
-            sup_argv += ["--plot", str(PLOT_SCRIPT)]
+            sup_argv += ["--plot", str(paths.PLOT_RUN)]
         if a.quiet or not sys.stderr.isatty():
             sup_argv.append("--no-progress")
         self.supervisor = Child("supervisor", self.wrap("supervisor", sup_argv),
@@ -764,21 +637,11 @@ class Launcher:
             t.join(timeout=5.0)
 
         # The supervisor sent STOP: the others leave by themselves, or are made to.
-        deadline = time.monotonic() + EXIT_GRACE_S
-        stragglers = [c for c in self.children if c.poll() is None]
-        while stragglers and time.monotonic() < deadline:
-            time.sleep(0.05)
-            stragglers = [c for c in stragglers if c.poll() is None]
+        stragglers = children.still_running(self.children, EXIT_GRACE_S)
         for c in stragglers:
             print(f"shoal-launch: {c.name} still running {EXIT_GRACE_S:.0f} s after the "
                   f"supervisor ended, terminating it", file=sys.stderr, flush=True)
-            c.proc.terminate()
-        for c in stragglers:
-            try:
-                c.proc.wait(timeout=TERM_GRACE_S)
-            except subprocess.TimeoutExpired:
-                c.proc.kill()
-                c.proc.wait()
+        children.stop([c.proc for c in stragglers], TERM_GRACE_S)
         crashed = False
         for c in self.children:
             self.report_exit(c)
@@ -787,12 +650,12 @@ class Launcher:
             # missed it and wait on: that one is not a failure.
             if c is not self.supervisor and ((c in stragglers and not c.respawns)
                                              or (c not in stragglers
-                                                 and c.proc.returncode not in (0, 130))):
+                                                 and c.proc.returncode not in CLEAN_EXITS)):
                 crashed = True
 
         self.write_process_stats(out)
         code = self.supervisor.proc.returncode
-        summary = out / "summary.json"
+        summary = out / runs.SUMMARY
         figures = sorted(out.glob("*.png"))
         print(f"shoal-launch: supervisor {self.supervisor.describe_exit()}; run folder {out}",
               file=sys.stderr)
@@ -808,9 +671,9 @@ class Launcher:
                       file=sys.stderr)
         sys.stderr.flush()
         if code < 0:
-            return 1
-        if code == 0 and crashed:
-            return 1
+            return EXIT_ERROR
+        if code == EXIT_OK and crashed:
+            return EXIT_ERROR
         return code
 
 
@@ -824,13 +687,13 @@ def main(argv: list[str]) -> int:
     except BadDdsConfig as e:
         for problem in e.problems:
             print(f"shoal-launch: {problem}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     except BadScenario as e:
         print(f"shoal-launch: {e}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     except LaunchError as e:
         print(f"shoal-launch: {e}", file=sys.stderr)
-        return 1
+        return EXIT_ERROR
 
 
 if __name__ == "__main__":

@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 import concurrent.futures
 import csv
-import ctypes
 import hashlib
 import itertools
 import json
@@ -39,12 +38,11 @@ from pathlib import Path
 
 import yaml
 
-ROOT = Path(__file__).resolve().parent.parent
-LAUNCHER = ROOT / "deploy" / "launch.py"
-PLOT = ROOT / "deploy" / "scripts" / "plot_sweep.py"
-DEFAULT_SCENARIO = ROOT / "deploy" / "scenarios" / "paper-formation-ca.yaml"
-# The launcher's automatic domains are 1-99 and the tests use 100-199.
-DOMAIN_BASE = 200
+from shoal_deploy import children, paths, runs
+from shoal_deploy.constants import (EXIT_BAD_INPUT, EXIT_ERROR, EXIT_INTERRUPTED, EXIT_OK,
+                                    LAUNCHER_STOP_GRACE_S, MAX_DOMAIN, SWEEP_DOMAIN_BASE)
+
+DEFAULT_SCENARIO = paths.SCENARIOS / "paper-formation-ca.yaml"
 
 COLUMNS = ["point", "camera_delay_s", "camera_loss", "burst_length", "prediction",
            "own_delay_s", "own_prediction", "seed",
@@ -55,11 +53,6 @@ COLUMNS = ["point", "camera_delay_s", "camera_loss", "burst_length", "prediction
 OWN_PREDICTIONS = ("model", "none")
 # summary.json's failed_by causes that are results of the flight, not of the machine.
 FLIGHT_VERDICTS = {"collision", "below_d_in", "unstable"}
-
-
-def _stop_with_parent() -> None:
-    """preexec_fn: a launcher gets SIGTERM (and stops its processes) when the sweep dies."""
-    ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM, 0, 0, 0)  # PR_SET_PDEATHSIG
 
 
 def floats(text: str) -> list[float]:
@@ -97,9 +90,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--duration-s", type=float, help="override the scenario's duration")
     p.add_argument("--jobs", type=int, default=min(os.cpu_count() or 1, 32),
                    help="runs at once (default: the number of cores, at most 32)")
-    p.add_argument("--bin-dir", type=Path, default=ROOT / "build" / "bin")
-    p.add_argument("--domain-base", type=int, default=DOMAIN_BASE,
-                   help=f"worker k runs on DDS domain base + k (default {DOMAIN_BASE})")
+    p.add_argument("--bin-dir", type=Path, default=paths.BIN_DIR)
+    p.add_argument("--domain-base", type=int, default=SWEEP_DOMAIN_BASE,
+                   help=f"worker k runs on DDS domain base + k (default {SWEEP_DOMAIN_BASE})")
     p.add_argument("--run-timeout-s", type=float, default=600.0, help="per run, wall clock")
     p.add_argument("--retries", type=int, default=2,
                    help="runs again a point the machine failed (no summary, a lockstep miss, "
@@ -134,8 +127,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         p.error(f"--retries {a.retries}: must be within 0-10")
     if not 1 <= a.jobs <= 64:
         p.error(f"--jobs {a.jobs}: must be within 1-64")
-    if not 0 <= a.domain_base <= 232 - a.jobs:
-        p.error(f"--domain-base {a.domain_base}: domains base..base+jobs-1 must be within 0-232")
+    if not 0 <= a.domain_base <= MAX_DOMAIN - a.jobs:
+        p.error(f"--domain-base {a.domain_base}: domains base..base+jobs-1 must be within "
+                f"0-{MAX_DOMAIN}")
     if not a.scenario.is_file():
         p.error(f"--scenario {a.scenario}: no such file")
     if a.duration_s is not None and not a.duration_s > 0:
@@ -236,14 +230,15 @@ def variant(base_text: str, p: dict, duration: float | None) -> str:
 def done_points(results: Path) -> set[str]:
     if not results.is_file():
         return set()
-    with open(results, newline="") as f:
-        rows = list(csv.DictReader(f))
+    rows = runs.read_csv(results)
     return {r["point"] for r in rows if r.get("point") and r.get("result") in ("ok", "failed")}
 
 
 def ended_by_signal(why: str) -> bool:
-    """Whether an attempt ended by a signal (the launcher's 130 or a kill)."""
-    return "(exit 130)" in why or "(exit -2)" in why or "(exit -15)" in why
+    """Whether an attempt ended by a signal (the launcher's EXIT_INTERRUPTED,
+    or killed by SIGINT or SIGTERM)."""
+    return any(f"(exit {code})" in why for code in (EXIT_INTERRUPTED, -signal.SIGINT,
+                                                    -signal.SIGTERM))
 
 
 def plant_warning(run: Path) -> str:
@@ -334,29 +329,23 @@ class Sweep:
         run = self.out / "runs" / p["point"]
         shutil.rmtree(run, ignore_errors=True)  # never read an earlier attempt's summary
         proc = subprocess.Popen(
-            [sys.executable, str(LAUNCHER), str(scen), "--out", str(run), "--domain",
+            [sys.executable, str(paths.LAUNCHER), str(scen), "--out", str(run), "--domain",
              str(domain), "--bin-dir", str(self.a.bin_dir), "--no-plot", "--quiet",
              "--clock", "lockstep"],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-            preexec_fn=_stop_with_parent)
+            preexec_fn=children.die_with_parent)  # a launcher stops its processes with the sweep
         try:
             out, err = proc.communicate(timeout=self.a.run_timeout_s)
         except subprocess.TimeoutExpired:
             # Stopped the launcher's way (SIGTERM: it stops its processes and
             # waits for them), so nothing of this attempt is left on the
             # domain or writing into the run folder when the next one starts.
-            proc.terminate()
-            try:
-                proc.communicate(timeout=60)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.communicate()
+            children.end(proc, LAUNCHER_STOP_GRACE_S)
             return f"still running after {self.a.run_timeout_s} s, given up"
         r = subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
         row = dict(p)
-        try:
-            s = json.loads((run / "summary.json").read_text())
-        except (OSError, ValueError):
+        s = runs.read_summary(run)
+        if s is None:
             # The run did not get as far as a summary: not a result.
             tail = (r.stderr or r.stdout).strip().splitlines()[-1:] or ["no output"]
             return f"no summary (exit {r.returncode}): {tail[0]}"
@@ -387,11 +376,11 @@ class Sweep:
 
     def run(self) -> int:
         a = self.a
-        for name in ("shoal-plant", "shoal-drone", "shoal-supervisor"):
-            if not (a.bin_dir / name).is_file():
+        for name in paths.RUN_BINARIES:
+            if paths.find_binary(a.bin_dir, name) is None:
                 print(f"shoal-sweep: {name} not found in {a.bin_dir} (build first)",
                       file=sys.stderr)
-                return 1
+                return EXIT_ERROR
         (self.out / "scenarios").mkdir(parents=True, exist_ok=True)
         (self.out / "runs").mkdir(parents=True, exist_ok=True)
         points = grid(a)
@@ -407,16 +396,14 @@ class Sweep:
                 print(f"shoal-sweep: {self.out} holds a sweep of another scenario or duration "
                       f"({old.get('scenario')}, duration {old.get('duration_s')}); use another "
                       f"--out", file=sys.stderr)
-                return 2
+                return EXIT_BAD_INPUT
         else:
             manifest.write_text(json.dumps(settings, indent=2) + "\n")
         if self.results.is_file() and self.results.stat().st_size > 0:
-            with open(self.results, newline="") as f:
-                header = next(csv.reader(f), [])
-            if header != COLUMNS:
+            if runs.csv_header(self.results) != COLUMNS:
                 print(f"shoal-sweep: {self.results} has other columns (made by another "
                       f"version of shoal-sweep); use another --out", file=sys.stderr)
-                return 2
+                return EXIT_BAD_INPUT
         finished = done_points(self.results)
         todo = [p for p in points if p["point"] not in finished]
         self.total = len(todo)
@@ -434,18 +421,18 @@ class Sweep:
                     f.cancel()
                 print("\nshoal-sweep: interrupted; finished points are in "
                       f"{self.results}, run again to continue", file=sys.stderr)
-                return 130
+                return EXIT_INTERRUPTED
         wall = time.monotonic() - self.t0
         retried = f", {self.retried} attempt(s) run again" if self.retried else ""
         failed = f", {self.failed_to_run} point(s) without a result" if self.failed_to_run else ""
         print(f"\nshoal-sweep: {self.done} runs in {wall:.0f} s{retried}{failed}; "
               f"results {self.results}", file=sys.stderr)
         if not a.no_plot and self.results.is_file():
-            r = subprocess.run([sys.executable, str(PLOT), str(self.out)], check=False)
+            r = subprocess.run([sys.executable, str(paths.PLOT_SWEEP), str(self.out)], check=False)
             if r.returncode != 0:
                 print("shoal-sweep: the figures failed", file=sys.stderr)
-                return 1
-        return 1 if self.failed_to_run else 0
+                return EXIT_ERROR
+        return EXIT_ERROR if self.failed_to_run else EXIT_OK
 
 
 def main(argv: list[str]) -> int:
