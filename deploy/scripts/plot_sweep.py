@@ -28,7 +28,6 @@ delay 0.
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import sys
 from collections import defaultdict
@@ -40,6 +39,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # deploy/: shoal_deploy
+import plot_run  # noqa: E402  (deploy/scripts: the run folder's telemetry reader)
+from shoal_deploy import runs  # noqa: E402
+
 
 def num(x: str) -> float:
     try:
@@ -49,8 +52,7 @@ def num(x: str) -> float:
 
 
 def load(results: Path) -> list[dict]:
-    with open(results, newline="") as f:
-        rows = [r for r in csv.DictReader(f) if r.get("result")]
+    rows = [r for r in runs.read_csv(results) if r.get("result")]
     if not rows:
         raise SystemExit(f"plot_sweep: {results} holds no finished point")
     return rows
@@ -168,16 +170,20 @@ def plot_boundary(rows, tolerance, path):
     return b
 
 
-def pair_series(run: Path):
-    pos = defaultdict(dict)
-    with open(run / "telemetry.csv", newline="") as f:
-        for r in csv.DictReader(f):
-            pos[float(r["t_s"])][r["id"]] = (float(r["x"]), float(r["y"]))
-    ts = sorted(pos)
-    ids = sorted(pos[ts[0]])
-    pairs = [(a, b) for i, a in enumerate(ids) for b in ids[i + 1:]]
-    return ts, {p: [math.dist(pos[t][p[0]], pos[t][p[1]]) if p[0] in pos[t] and p[1] in pos[t]
-                    else math.nan for t in ts] for p in pairs}
+def pair_series(run: Path) -> dict:
+    """{(i, j): (t, d_ij(t))}, the horizontal distance of every pair of drones
+    at the steps both recorded (plot_run's reader of telemetry.csv)."""
+    def warn(message):
+        print(f"plot_sweep: warning: {message}", file=sys.stderr)
+    drones = plot_run.split_by_drone(plot_run.read_telemetry(run / runs.TELEMETRY, warn))
+    ids = sorted(drones)
+    series = {}
+    for k, i in enumerate(ids):
+        for j in ids[k + 1:]:
+            ia, ib = plot_run.align(drones[i], drones[j])
+            series[(i, j)] = (drones[i]["t_s"][ia],
+                              plot_run.pair_distance(drones[i], drones[j], ia, ib, False))
+    return series
 
 
 def plot_timeseries(rows, sweep: Path, path):
@@ -196,12 +202,17 @@ def plot_timeseries(rows, sweep: Path, path):
                              squeeze=False)
     for ax, (title, r) in zip(axes[:, 0], chosen):
         run = sweep / "runs" / r["point"]
-        if not (run / "telemetry.csv").is_file():
+        if not (run / runs.TELEMETRY).is_file():
             ax.set_title(f"{title}: {r['point']} (no telemetry)")
             continue
-        ts, series = pair_series(run)
-        for p, d in series.items():
-            ax.plot(ts, d, linewidth=1, label=f"{p[0]}–{p[1]}")
+        try:
+            series = pair_series(run)
+        except plot_run.RunDataError as e:
+            print(f"plot_sweep: warning: {e}", file=sys.stderr)
+            ax.set_title(f"{title}: {r['point']} (telemetry unreadable)")
+            continue
+        for p, (t, d) in series.items():
+            ax.plot(t, d, linewidth=1, label=f"{p[0]}–{p[1]}")
         ax.set_ylabel("distance (m)")
         ax.set_title(f"{title}: delay {num(r['camera_delay_s']) * 1000:g} ms, loss "
                      f"{num(r['camera_loss']) * 100:g} %, burst {r['burst_length']}; {r['result']}",
