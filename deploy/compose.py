@@ -341,19 +341,19 @@ def run(a: argparse.Namespace) -> int:
     eng = engine()
     cmd = [*compose_cmd(eng), "-p", project_name(folder), "-f", str(compose)]
     project = project_name(folder)
-    out = folder / "runs" / run_name
-    runs = folder / "runs"
-    runs.mkdir(exist_ok=True)
+    runs_dir = folder / "runs"
+    out = runs_dir / run_name
+    runs_dir.mkdir(exist_ok=True)
     if out.exists():
         raise ComposeError(f"{out} exists: move it away or generate with another --run-name")
     # The image runs as an unprivileged user that must write the run folder;
     # logs/ is the host's (the services' logs are copied there at the end).
     (out / "logs").mkdir(parents=True)
     if os.geteuid() == 0:
-        os.chown(runs, IMAGE_UID, IMAGE_UID)
+        os.chown(runs_dir, IMAGE_UID, IMAGE_UID)
         os.chown(out, IMAGE_UID, IMAGE_UID)
     else:
-        runs.chmod(0o1777)
+        runs_dir.chmod(0o1777)
         out.chmod(0o1777)
 
     interrupted = []
