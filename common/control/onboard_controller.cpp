@@ -414,6 +414,9 @@ OnboardController::FormationTarget OnboardController::UpdateFormationTarget(cons
   // Own offset and its rate on the schedule, at the scale (eq. 29).
   f.delta_i = f.scale * cfg_.schedule.Offset(self_, m.t_s);
   f.delta_rate_i = f.scale * cfg_.schedule.Rate(self_, m.t_s);
+  out.delta = f.delta_i;  // recorded: the δ_i of e_i (eq. 12)
+  out.delta_z =
+      cfg_.heave.enabled ? cfg_.formation[static_cast<std::size_t>(self_)].depth_offset : 0.0;
   return f;
 }
 

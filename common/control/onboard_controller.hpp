@@ -106,6 +106,17 @@ struct OnboardOutput {
   bool send_acoustic = false;
   AcousticMessage acoustic;
   double formation_scale = 1.0;
+  /// δ_i(t), the own desired formation offset this step's e_i is measured
+  /// against (eq. 12, 29): the own slot of the formation schedule at the
+  /// step's time, times `formation_scale`. NED world frame, x north, y east
+  /// (m), the frame of the recorded positions. Once in formation p_i − δ_i is
+  /// the same for every drone: the reference's position, which the leader
+  /// tracks.
+  Vector2d delta = Vector2d::Zero();
+  /// δz_i, the own depth offset the vertical error e_z is measured against
+  /// (m, NED z, positive down): the scenario's offset, not scaled (the heave
+  /// law keeps depth offsets through a passage); 0 without depth control.
+  double delta_z = 0.0;
   bool detour_active = false;
   int mode = kModeNominal;
   double oldest_observation_age_s = 0.0;  ///< of the neighbour observations in use

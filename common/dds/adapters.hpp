@@ -128,7 +128,8 @@ void FromIdl(const shoal_AcousticOut& in, AcousticMessage& out) noexcept;
 
 /// What a drone reports of one step (DroneTelemetry): the controller's output
 /// as the shell sent it (tau and tau_z zero when it withheld thrust; the
-/// shell's mode bits included) and the shell's input counters.
+/// shell's mode bits included), with the formation offset δ_i(t) its e_i was
+/// measured against (out.delta, out.delta_z), and the shell's input counters.
 struct TelemetryReport {
   std::uint64_t step = 0;
   double t_s = 0.0;

@@ -152,6 +152,9 @@ ConvertStatus ToIdl(const TelemetryReport& r, std::int32_t drone_id, std::uint64
   out.neighbours_used = o.neighbours_used;
   out.tau_z = o.tau_z;
   out.e_z = o.e_z;
+  out.delta[0] = o.delta.x();
+  out.delta[1] = o.delta.y();
+  out.delta_z = o.delta_z;
   return time_ok ? ConvertStatus::kOk : ConvertStatus::kBadTime;
 }
 
@@ -178,6 +181,8 @@ void FromIdl(const shoal_DroneTelemetry& in, double control_period_s,
   o.neighbours_used = in.neighbours_used;
   o.tau_z = in.tau_z;
   o.e_z = in.e_z;
+  o.delta = Vector2d(in.delta[0], in.delta[1]);
+  o.delta_z = in.delta_z;
   out.measurements = in.measurements;
   out.foreign_measurements = in.foreign_measurements;
   out.rejected_samples = in.rejected_samples;

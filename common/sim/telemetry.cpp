@@ -14,7 +14,8 @@ const char* TelemetryWriter::Header() {
   return "t_s,step,id,x,y,psi,u,v,r,tau_x,tau_y,tau_n,tau_applied_x,tau_applied_y,"
          "tau_applied_n,u_c_x,u_c_y,u_c_n,u_nn_x,u_nn_y,u_nn_n,u_r_x,u_r_y,u_r_n,u_ca_x,u_ca_y,"
          "u_ca_n,e_x,e_y,e_psi,e_u,e_v,e_r,c,w_norm,s,formation_scale,detour,mode,"
-         "observation_age_s,z,phi,theta,w,tau_z,tau_applied_z,e_z,u_oa_x,u_oa_y,u_oa_n\n";
+         "observation_age_s,z,phi,theta,w,tau_z,tau_applied_z,e_z,u_oa_x,u_oa_y,u_oa_n,delta_x,"
+         "delta_y,delta_z\n";
 }
 
 TelemetryWriter::TelemetryWriter(const std::string& path) : path_(path) {
@@ -49,6 +50,8 @@ TelemetryRow TruthOnlyRow(std::uint64_t step, double t_s, int id, const VehicleS
   t.e = Vector6d::Constant(kNan);
   t.c = t.w_norm = t.s = kNan;
   r.out.formation_scale = kNan;
+  r.out.delta = Vector2d::Constant(kNan);
+  r.out.delta_z = kNan;
   r.out.oldest_observation_age_s = kNan;
   r.out.mode = kModeNoTelemetry;
   return r;
@@ -74,7 +77,7 @@ void TelemetryWriter::Write(const TelemetryRow& r) {
   fmt::format_to(it, ",{},{},{},{},{},{},{}", r.truth.z, r.truth.phi, r.truth.theta, r.truth.w,
                  r.out.tau_z, r.tau_applied_z, r.out.e_z);
   v3(r.out.terms.u_oa);
-  fmt::format_to(it, "\n");
+  fmt::format_to(it, ",{},{},{}\n", r.out.delta.x(), r.out.delta.y(), r.out.delta_z);
   std::fwrite(b.data(), 1, b.size(), f_);
 }
 

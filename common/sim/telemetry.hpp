@@ -26,7 +26,7 @@ struct TelemetryRow {
   VehicleState truth;
   Vector3d tau_applied = Vector3d::Zero();
   double tau_applied_z = 0.0;  ///< heave force the thrusters delivered (N; 6-DOF)
-  OnboardOutput out;           ///< command, terms, e_i, c_i, ‖Ŵ_i‖, S_i, scale, mode
+  OnboardOutput out;           ///< command, terms, e_i, c_i, ‖Ŵ_i‖, S_i, scale, mode, δ_i
 };
 
 /// The row of a step whose drone telemetry is missing (see kModeNoTelemetry).

@@ -465,6 +465,9 @@ TEST_CASE("DroneTelemetry round trip preserves every field", "[roundtrip]") {
   in.oldest_observation_age_s = g.D();
   in.tau_z = g.D();
   in.e_z = g.D();
+  in.delta[0] = g.D();
+  in.delta[1] = g.D();
+  in.delta_z = g.D();
   dds::Sample<shoal_DroneTelemetry> out;
   RoundTrip<shoal_DroneTelemetry>(154, in, out);
   CHECK(out->drone_id == in.drone_id);
@@ -489,6 +492,9 @@ TEST_CASE("DroneTelemetry round trip preserves every field", "[roundtrip]") {
   CHECK_SAME(out->oldest_observation_age_s, in.oldest_observation_age_s);
   CHECK_SAME(out->tau_z, in.tau_z);
   CHECK_SAME(out->e_z, in.e_z);
+  CHECK_SAME(out->delta[0], in.delta[0]);
+  CHECK_SAME(out->delta[1], in.delta[1]);
+  CHECK_SAME(out->delta_z, in.delta_z);
 }
 
 TEST_CASE("DroneStatus round trip preserves every field", "[roundtrip]") {
@@ -1146,6 +1152,7 @@ using shoal::AcousticMessage;
 using shoal::kModeDisarmed;
 using shoal::kModeShrunk;
 using shoal::OnboardOutput;
+using shoal::Vector2d;
 using shoal::Vector3d;
 
 TEST_CASE("GroundTruth adapters: domain -> IDL -> domain is exact, 64 vehicles at most",
@@ -1250,8 +1257,10 @@ TEST_CASE("AcousticOut adapters: the sender, send time and scale come through", 
   CHECK(dds::ToIdl(bad, 1, 3, 8, idl) == dds::ConvertStatus::kBadTime);
 }
 
-TEST_CASE("DroneTelemetry adapters: every term, u_oa included, and the counters come through",
-          "[adapters]") {
+TEST_CASE(
+    "DroneTelemetry adapters: every term, u_oa included, the formation offset and the counters "
+    "come through",
+    "[adapters]") {
   constexpr double kPeriod = 0.01;
   Gen g;
   dds::TelemetryReport r;
@@ -1275,6 +1284,8 @@ TEST_CASE("DroneTelemetry adapters: every term, u_oa included, and the counters 
   o.neighbours_used = 7;
   o.tau_z = g.D();
   o.e_z = g.D();
+  o.delta = Vector2d(g.D(), g.D());
+  o.delta_z = g.D();
   r.measurements = 2501;
   r.foreign_measurements = 2;
   r.rejected_samples = 3;
@@ -1308,6 +1319,11 @@ TEST_CASE("DroneTelemetry adapters: every term, u_oa included, and the counters 
   CHECK(b.neighbours_used == 7);
   CHECK_SAME(b.tau_z, o.tau_z);
   CHECK_SAME(b.e_z, o.e_z);
+  CHECK_SAME(b.delta.x(), o.delta.x());
+  CHECK_SAME(b.delta.y(), o.delta.y());
+  CHECK_SAME(b.delta_z, o.delta_z);
+  CHECK_SAME(idl.delta[0], o.delta.x());  // x north, y east: the order of the domain vector
+  CHECK_SAME(idl.delta[1], o.delta.y());
   CHECK(back.measurements == 2501);
   CHECK(back.foreign_measurements == 2);
   CHECK(back.rejected_samples == 3);

@@ -383,10 +383,12 @@ std::filesystem::path TempDir(const std::string& tag) {
 
 }  // namespace
 
-TEST_CASE("telemetry.csv: the header ends with the 6-DOF columns and u_oa, a row carries them",
-          "[telemetry][6dof]") {
+TEST_CASE(
+    "telemetry.csv: the header ends with the 6-DOF columns, u_oa and delta, a row carries them",
+    "[telemetry][6dof]") {
   const std::string header = TelemetryWriter::Header();
-  const std::string tail = ",z,phi,theta,w,tau_z,tau_applied_z,e_z,u_oa_x,u_oa_y,u_oa_n\n";
+  const std::string tail =
+      ",z,phi,theta,w,tau_z,tau_applied_z,e_z,u_oa_x,u_oa_y,u_oa_n,delta_x,delta_y,delta_z\n";
   REQUIRE(header.size() > tail.size());
   CHECK(header.substr(header.size() - tail.size()) == tail);
 
@@ -408,6 +410,8 @@ TEST_CASE("telemetry.csv: the header ends with the 6-DOF columns and u_oa, a row
   r.out.tau_z = -8.0;
   r.out.e_z = 0.6;
   r.out.terms.u_oa = Vector3d(-2.5, 1.25, 0.0);
+  r.out.delta = Vector2d(-4.5, 3.0625);
+  r.out.delta_z = 1.5;
   const TelemetryRow truth_only = TruthOnlyRow(1235, 12.35, 3, r.truth, Vector3d(1, 2, 3), 6.25);
   {
     TelemetryWriter wr(path);
@@ -435,6 +439,9 @@ TEST_CASE("telemetry.csv: the header ends with the 6-DOF columns and u_oa, a row
   CHECK(column(row, "u_oa_x") == -2.5);
   CHECK(column(row, "u_oa_y") == 1.25);
   CHECK(column(row, "u_oa_n") == 0.0);
+  CHECK(column(row, "delta_x") == -4.5);
+  CHECK(column(row, "delta_y") == 3.0625);
+  CHECK(column(row, "delta_z") == 1.5);
   // The columns before them are where they were.
   CHECK(column(row, "step") == 1234.0);
   CHECK(column(row, "x") == 1.5);
@@ -450,6 +457,8 @@ TEST_CASE("telemetry.csv: the header ends with the 6-DOF columns and u_oa, a row
   CHECK(std::isnan(column(t, "tau_z")));
   CHECK(std::isnan(column(t, "e_z")));
   CHECK(std::isnan(column(t, "u_oa_x")));
+  CHECK(std::isnan(column(t, "delta_x")));  // the drone's δ is unknown too
+  CHECK(std::isnan(column(t, "delta_z")));
   std::filesystem::remove_all(dir);
 }
 
@@ -467,7 +476,7 @@ TEST_CASE("telemetry.csv of a 6-DOF run: z and the heave columns are the loop's"
   REQUIRE(rows.size() == 150);  // 50 steps × 3 drones
   REQUIRE(lines.size() == rows.size() + 1);
   const std::vector<std::string> names = SplitCsv(lines[0]);
-  const size_t n = names.size() - 3;  // the 6-DOF columns end before u_oa
+  const size_t n = names.size() - 6;  // the 6-DOF columns end before u_oa and delta
   REQUIRE(names[n - 7] == "z");
   bool heave_commanded = false;
   for (size_t k = 0; k < rows.size(); ++k) {
