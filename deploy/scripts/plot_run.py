@@ -11,8 +11,12 @@ Reads, from RUN_DIR:
   the leader's formation_scale, detour flag and mode bits); newer runs add
   z (depth, m, down), phi, theta (roll, pitch, rad), w (heave, m/s), tau_z,
   tau_applied_z and e_z at the end (zeros for the 3-DOF model) -- all seven
-  or none -- and after them the obstacle-repulsion term u_oa_x, u_oa_y,
-  u_oa_n (all three or none);
+  or none -- after them the obstacle-repulsion term u_oa_x, u_oa_y,
+  u_oa_n (all three or none), and after those the formation offset each
+  drone's error e_i was measured against at that step, delta_x, delta_y
+  (delta_i(t): its slot of the formation schedule times its formation
+  scale, NED m, the frame of x, y) and delta_z (its depth offset, m, down;
+  0 for 3-DOF) -- all three or none;
 * scene.json -- waypoints, obstacles (centre, radius and, optionally, a drift
   velocity [vx, vy] in m/s NED: the centre at time t is centre + t*velocity),
   passages, vehicles (id, leader, nominal offset delta_i, optional
@@ -20,7 +24,8 @@ Reads, from RUN_DIR:
   the offsets per vehicle in the order of "vehicles"), optional model
   ("bluerov1-3dof", "bluerov2-heavy-6dof") and the collision-avoidance
   distances; a scene without the optional keys is read as before they
-  existed (fixed obstacles, fixed offsets, no depth);
+  existed (fixed obstacles, fixed offsets, no depth). The offsets are
+  checked, not used: the desired distances come from telemetry.csv;
 * summary.json (optional) -- scenario name, minimum pair distance and
   convergence time, used for the figure titles; the closest approach below
   d_in (min_pair_below_d_in), marked on the distances; the start of the
@@ -30,16 +35,16 @@ Reads, from RUN_DIR:
 and writes into RUN_DIR:
 
 1. distances         pairwise distances d_ij(t) (3-D when the drones have a
-                     depth z), the desired distance
-                     |delta_i(t) - delta_j(t)| * formation_scale(t), d_in
-                     (drawn with the avoidance term off too) and D_out
-                     (scaled), the closest approach below d_in, shaded passage, detour and formation-change
-                     intervals (Fig. 5, 6a). delta(t) follows the scene's
-                     formation_changes: the vehicles' offsets before the first
-                     change, prev + s(tau) (next - prev) during one
-                     (s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5,
-                     tau = (t - at_s) / duration_s), the change's offsets after
-                     it; the depth offsets add sqrt(|dxy|^2 + dz^2);
+                     depth z), the desired distance |delta_i - delta_j|
+                     from the delta columns of both drones' rows of the
+                     same step (sqrt(dx^2 + dy^2 + dz^2): what the drones
+                     were keeping, scale and shape changes included; not
+                     drawn, with a warning, for a run recorded before
+                     those columns), d_in (drawn with the avoidance term
+                     off too) and D_out (times the leader's
+                     formation_scale), the closest approach below d_in,
+                     shaded passage, detour and formation-change intervals
+                     (Fig. 5, 6a);
 2. trajectories      x-y paths (East horizontal, North vertical), waypoints,
                      obstacles (a drifting one as its track over the run),
                      passage walls, formation snapshots (Fig. 6);
@@ -108,12 +113,20 @@ DEPTH_COLUMNS = ("z", "phi", "theta", "w", "tau_z", "tau_applied_z", "e_z")
 # Written by newer runs after those: the obstacle-repulsion term (zero when
 # off). All three or none.
 OA_COLUMNS = ("u_oa_x", "u_oa_y", "u_oa_n")
+# Written by newer runs after those: the formation offset delta_i(t) that the
+# drone's e_i was measured against (NED m, already scaled), and its depth
+# offset. All three or none.
+DELTA_COLUMNS = ("delta_x", "delta_y", "delta_z")
 SIX_DOF_TAG = "6dof"  # a scene "model" containing this is a 6-DOF vehicle
 
 DPI = 120
 DEFAULT_MAX_POINTS = 5000
 DEFAULT_SNAPSHOT_PERIOD_S = 30.0
 SCALE_EPS = 1e-9  # formation_scale below 1 - SCALE_EPS means "passage active"
+# Desired-distance curves of all pairs closer than this share of the largest
+# are drawn as one (about 2 pixels of the distances figure): the drones'
+# scales differ for a moment while a follower's follows the leader's.
+SAME_DESIRED_SHARE = 0.005
 
 PASSAGE_COLOR = "tab:blue"
 DETOUR_COLOR = "tab:orange"
@@ -135,8 +148,8 @@ class RunDataError(Exception):
 def read_telemetry(path, warn):
     """Return {column: 1-D array} read from telemetry.csv.
 
-    The header must hold exactly the known columns (any order), the depth
-    columns all or none. A last line
+    The header must hold exactly the known columns (any order), each group
+    of newer columns (depth, u_oa, delta) all or none. A last line
     without its newline, or with the wrong number of fields, is taken as
     truncated and skipped with a warning; any other bad line is an error.
     """
@@ -157,11 +170,12 @@ def read_telemetry(path, warn):
     header = [h.strip() for h in raw[:newline].decode("utf-8", "replace").split(",")]
     body = raw[newline + 1:]
 
-    unknown = [h for h in header if h not in COLUMNS + DEPTH_COLUMNS + OA_COLUMNS]
+    unknown = [h for h in header
+               if h not in COLUMNS + DEPTH_COLUMNS + OA_COLUMNS + DELTA_COLUMNS]
     if unknown:
         raise RunDataError(f"{path}: unknown column(s) in the header: {', '.join(unknown)}")
     missing = [c for c in COLUMNS if c not in header]
-    for group in (DEPTH_COLUMNS, OA_COLUMNS):
+    for group in (DEPTH_COLUMNS, OA_COLUMNS, DELTA_COLUMNS):
         if any(c in header for c in group):
             missing += [c for c in group if c not in header]
     if missing:
@@ -440,58 +454,6 @@ def phase_handles(phases):
     return handles
 
 
-def smoothstep5(tau):
-    """Quintic smoothstep s = 10 tau^3 - 15 tau^4 + 6 tau^5, clamped to [0, 1]."""
-    tau = np.clip(np.asarray(tau, dtype=float), 0.0, 1.0)
-    return tau ** 3 * (10.0 + tau * (-15.0 + 6.0 * tau))
-
-
-def scheduled_offsets(scene, t):
-    """delta_k(t) of every scene vehicle k (scene order): array (len(t), n, 2).
-
-    Before the first formation change the vehicles' offsets; during change j
-    (at_s <= t < at_s + duration_s) prev + s(tau) (next - prev) with
-    tau = (t - at_s) / duration_s; after it (or from at_s on, for a zero
-    duration) the change's offsets.
-    """
-    t = np.asarray(t, dtype=float)
-    prev = np.array([v["offset"] for v in scene["vehicles"]], dtype=float).reshape(-1, 2)
-    out = np.broadcast_to(prev, (len(t),) + prev.shape).copy()
-    for ch in scene["formation_changes"]:
-        at, duration, nxt = ch["at_s"], ch["duration_s"], ch["offsets"]
-        if duration > 0:
-            during = (t >= at) & (t < at + duration)
-            s = smoothstep5((t[during] - at) / duration)
-            out[during] = prev + s[:, None, None] * (nxt - prev)
-        out[t >= at + duration] = nxt
-        prev = nxt
-    return out
-
-
-def desired_distances(scene, pairs, t):
-    """{(i, j): desired distance} for the pairs of scene vehicles, unscaled.
-
-    A float per pair when the scene has no formation changes (the nominal
-    sqrt(|delta_i - delta_j|^2 + (dz_i - dz_j)^2)), else an array over t.
-    Pairs with a drone not in the scene are left out.
-    """
-    index = {v["id"]: k for k, v in enumerate(scene["vehicles"])}
-    depth = [v["depth_offset"] for v in scene["vehicles"]]
-    pairs = [p for p in pairs if p[0] in index and p[1] in index]
-    if not scene["formation_changes"]:
-        offsets = [v["offset"] for v in scene["vehicles"]]
-        return {(i, j): float(np.linalg.norm(np.append(offsets[index[i]] - offsets[index[j]],
-                                                       depth[index[i]] - depth[index[j]])))
-                for i, j in pairs}
-    delta = scheduled_offsets(scene, t)
-    result = {}
-    for i, j in pairs:
-        a, b = index[i], index[j]
-        dxy = delta[:, a, :] - delta[:, b, :]
-        result[(i, j)] = np.sqrt(np.sum(dxy ** 2, axis=1) + (depth[a] - depth[b]) ** 2)
-    return result
-
-
 def obstacle_centre(obstacle, t):
     """Centre(s) of an obstacle at time(s) t: centre + t * velocity, shape (..., 2)."""
     t = np.asarray(t, dtype=float)
@@ -560,6 +522,35 @@ def pair_distance(a, b, ia, ib, three_d):
     return np.hypot(dx, dy)
 
 
+def has_offsets(drones):
+    """True when telemetry.csv has the delta columns (runs recorded since)."""
+    return all("delta_x" in d for d in drones.values())
+
+
+def desired_distance(a, b, ia, ib):
+    """|delta_a - delta_b| at the aligned rows: the distance drones a and b
+    were keeping apart at each step, from the offsets each recorded (scaled,
+    on the schedule; the depth offsets too, 0 in 3-DOF). NaN at a row
+    written from the truth alone."""
+    return np.sqrt((a["delta_x"][ia] - b["delta_x"][ib]) ** 2
+                   + (a["delta_y"][ia] - b["delta_y"][ib]) ** 2
+                   + (a["delta_z"][ia] - b["delta_z"][ib]) ** 2)
+
+
+def same_everywhere(curves, share=SAME_DESIRED_SHARE):
+    """True when every curve of [(t, y)] is the first one, to share of the
+    largest value (NaN where the first has NaN): one desired distance for
+    every pair."""
+    if not curves:
+        return False
+    t0, y0 = curves[0]
+    finite = [np.nanmax(y) for _, y in curves if np.isfinite(y).any()]
+    atol = share * max(finite, default=0.0)
+    return all(len(t) == len(t0) and np.array_equal(t, t0)
+               and np.allclose(y, y0, rtol=0.0, atol=atol, equal_nan=True)
+               for t, y in curves[1:])
+
+
 def plot_distances(drones, scene, lead, phases, title, max_points, summary=None):
     """Figure 5/6a: d_ij(t), desired distances, d_in/D_out, phase shading."""
     fig, ax = plt.subplots(figsize=(10, 5.2))
@@ -571,13 +562,13 @@ def plot_distances(drones, scene, lead, phases, title, max_points, summary=None)
     three_d = has_depth(drones)
     many = len(pairs) > MAX_LABELLED_PAIRS  # no legend entry per pair
 
-    desired = desired_distances(scene, pairs, t_lead)
-    if scene["formation_changes"]:
-        first = next(iter(desired.values()), None)
-        same_nominal = all(np.allclose(v, first, rtol=0.0, atol=1e-6)
-                           for v in desired.values())
-    else:
-        same_nominal = len(set(round(v, 6) for v in desired.values())) <= 1
+    # (t, |delta_i - delta_j|) per pair, at the steps both drones recorded.
+    desired = {}
+    if has_offsets(drones):
+        for i, j in pairs:
+            ia, ib = align(drones[i], drones[j])
+            desired[(i, j)] = (drones[i]["t_s"][ia], desired_distance(drones[i], drones[j], ia, ib))
+    same = same_everywhere(list(desired.values()))
 
     handles = []
     closest = None  # (distance, t, pair)
@@ -594,8 +585,8 @@ def plot_distances(drones, scene, lead, phases, title, max_points, summary=None)
                      label=f"$d_{{{i}{j}}}$")
         if not many:
             handles.append(h)
-        if (i, j) in desired and not same_nominal:
-            h, = ax.plot(*decimate(t_lead, desired[(i, j)] * scale, max_points),
+        if (i, j) in desired and not same:
+            h, = ax.plot(*decimate(*desired[(i, j)], max_points),
                          color=color, ls="--", lw=0.7 if many else 1.0,
                          alpha=0.55 if many else 1.0, label=f"desired $d_{{{i}{j}}}$")
             if not many:
@@ -603,13 +594,12 @@ def plot_distances(drones, scene, lead, phases, title, max_points, summary=None)
     if many:
         handles.append(plt.Line2D([], [], color="0.45", lw=0.9,
                                   label=f"$d_{{ij}}$, all {len(pairs)} pairs"))
-        if desired and not same_nominal:
+        if desired and not same:
             handles.append(plt.Line2D([], [], color="0.45", lw=0.9, ls="--",
                                       label=r"desired $d_{ij}$ (same colour)"))
-    if desired and same_nominal:
-        value = next(iter(desired.values()))
-        h, = ax.plot(*decimate(t_lead, value * scale, max_points), color="k", ls="--",
-                     lw=1.0, label=r"desired $\|\delta_i-\delta_j\|\cdot$scale")
+    if desired and same:
+        h, = ax.plot(*decimate(*next(iter(desired.values())), max_points), color="k", ls="--",
+                     lw=1.0, label=r"desired $\|\delta_i-\delta_j\|$")
         handles.append(h)
 
     ca = scene["collision_avoidance"]
@@ -1130,8 +1120,10 @@ def make_figures(run_dir, max_points, snapshot_period_s, warn):
     del columns
     unknown = sorted(set(drones) - {v["id"] for v in scene["vehicles"]})
     if unknown:
-        warn(f"drone id(s) {unknown} of telemetry.csv are not in scene.json; "
-             "their desired distances are not drawn")
+        warn(f"drone id(s) {unknown} of telemetry.csv are not in scene.json")
+    if not has_offsets(drones):
+        warn("telemetry.csv has no delta_x, delta_y, delta_z columns (a run recorded "
+             "before them): no desired distances drawn")
     lead = leader_id(scene, drones, warn)
     phases = mission_phases(drones, lead)
     title = title_for(scene, summary)

@@ -27,6 +27,8 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 ALL_FIGURES = ("distances", "trajectories", "velocities", "obstacle_distance", "control_terms",
                "attitude")
 DEPTH_COLUMNS = ("z", "phi", "theta", "w", "tau_z", "tau_applied_z", "e_z")
+OA_COLUMNS = ("u_oa_x", "u_oa_y", "u_oa_n")
+DELTA_COLUMNS = ("delta_x", "delta_y", "delta_z")
 STEPS = 300
 DT = 0.1
 OFFSETS = {1: (8.660254037844386, 0.0), 2: (0.0, 5.0), 3: (0.0, -5.0)}
@@ -82,6 +84,27 @@ def with_depth(rows, z=lambda t, vid: 0.0, phi=lambda t, vid: 0.0,
     """rows of telemetry_rows() with the 6-DOF columns appended (t_s, id first)."""
     return [row + [z(row[0], row[2]), phi(row[0], row[2]), theta(row[0], row[2]),
                    0.0, 0.0, 0.0, 0.0] for row in rows]
+
+
+def with_offsets(rows, delta, dz=lambda t, vid: 0.0):
+    """rows of telemetry_rows() as a newer run records them: the 6-DOF
+    columns (zero), u_oa (zero) and the formation offset delta(t, vid) with
+    its depth offset dz(t, vid) appended. Header: NEW_HEADER."""
+    out = []
+    for row in with_depth(rows):
+        t, vid = row[0], row[2]
+        dx, dy = delta(t, vid)
+        out.append(row + [0.0, 0.0, 0.0, dx, dy, dz(t, vid)])
+    return out
+
+
+NEW_HEADER = HEADER + list(DEPTH_COLUMNS) + list(OA_COLUMNS) + list(DELTA_COLUMNS)
+
+
+def nominal(t, vid):
+    """The synthetic run's own offsets at its formation scale (telemetry_rows)."""
+    scale = 0.6 if 12.0 <= t <= 20.0 else 1.0
+    return scale * OFFSETS[vid][0], scale * OFFSETS[vid][1]
 
 
 def write_run(folder, header=HEADER, rows=None, with_scene=True, obstacles=True,
@@ -231,6 +254,17 @@ class PlotRunNewKeysTest(unittest.TestCase):
                                                      self.warnings.append))
         return self.figures
 
+    def make_distances(self):
+        """The distances figure alone (the others take most of the time)."""
+        m = self.module
+        scene_path = os.path.join(self.run_dir, "scene.json")
+        scene = m.parse_scene(m.read_json(scene_path), scene_path)
+        drones = m.split_by_drone(m.read_telemetry(os.path.join(self.run_dir, "telemetry.csv"),
+                                                   self.warnings.append))
+        lead = m.leader_id(scene, drones, self.warnings.append)
+        self.figures = {"distances": m.plot_distances(drones, scene, lead,
+                                                      m.mission_phases(drones, lead), "t", 5000)}
+
     def curve(self, name, label):
         """(t, y) of the curve labelled label in figure name."""
         found = [line for ax in self.figures[name].axes for line in ax.get_lines()
@@ -278,40 +312,60 @@ class PlotRunNewKeysTest(unittest.TestCase):
         labels = self.legend_texts("trajectories")
         self.assertNotIn("drifting obstacle", labels)
 
-    def test_desired_distance_follows_the_formation_schedule(self):
+    def test_desired_distance_is_taken_from_the_recorded_offsets(self):
         new = {1: (0.0, 0.0), 2: (-6.0, 0.0), 3: (-12.0, 0.0)}  # triangle -> column
         depth = {1: 0.0, 2: 1.5, 3: -0.5}
 
-        def schedule(content):
-            content["formation_changes"] = [
-                {"at_s": 2.0, "duration_s": 8.0, "offsets": [list(new[i]) for i in OFFSETS]}]
-            for v in content["vehicles"]:
-                v["depth_offset"] = depth[v["id"]]
-        write_run(self.run_dir, scene_update=schedule)
-        self.make_figures()
-
-        def expected(i, j, t, scale):
+        def delta(t, vid):  # blended from 2 s to 10 s, each drone at its own scale
             s = smoothstep5((t - 2.0) / 8.0)
-            di = [OFFSETS[i][c] + s * (new[i][c] - OFFSETS[i][c]) for c in (0, 1)]
-            dj = [OFFSETS[j][c] + s * (new[j][c] - OFFSETS[j][c]) for c in (0, 1)]
-            return scale * math.sqrt((di[0] - dj[0]) ** 2 + (di[1] - dj[1]) ** 2
-                                     + (depth[i] - depth[j]) ** 2)
+            scale = (0.6 if 12.0 <= t <= 20.0 else 1.0) * (0.9 if vid == 3 and t > 25 else 1.0)
+            return tuple(scale * (OFFSETS[vid][c] + s * (new[vid][c] - OFFSETS[vid][c]))
+                         for c in (0, 1))
+
+        def schedule(content):  # a scene that says otherwise: the rows win
+            content["formation_changes"] = [
+                {"at_s": 20.0, "duration_s": 1.0, "offsets": [[0, 0], [0, 30], [0, -30]]}]
+        rows = with_offsets(telemetry_rows(), delta, lambda t, vid: depth[vid])
+        truth_only = next(k for k, row in enumerate(rows) if row[1] == 50 and row[2] == 2)
+        for c in DELTA_COLUMNS:  # drone 2's telemetry of step 50 never came
+            rows[truth_only][NEW_HEADER.index(c)] = float("nan")
+        write_run(self.run_dir, header=NEW_HEADER, rows=rows, scene_update=schedule)
+        self.make_distances()
+        self.assertEqual(self.warnings, [])
+
+        def expected(i, j, t):
+            di, dj = delta(t, i), delta(t, j)
+            return math.sqrt((di[0] - dj[0]) ** 2 + (di[1] - dj[1]) ** 2
+                             + (depth[i] - depth[j]) ** 2)
 
         for i, j in ((1, 2), (1, 3), (2, 3)):
             label = f"desired $d_{{{i}{j}}}$"
-            # before, a quarter into, half-way through (s = 1/2), after (scale 0.6)
-            for t, scale in ((1.0, 1.0), (4.0, 1.0), (6.0, 1.0), (15.0, 0.6), (25.0, 1.0)):
-                self.assertAlmostEqual(self.value_at("distances", label, t),
-                                       expected(i, j, t, scale), places=9, msg=(label, t))
-        # mid-change: exactly half-way between the two shapes' offsets
-        mid = [(OFFSETS[k][0] + new[k][0]) / 2 for k in (1, 2)], \
-              [(OFFSETS[k][1] + new[k][1]) / 2 for k in (1, 2)]
-        self.assertAlmostEqual(self.value_at("distances", "desired $d_{12}$", 6.0),
-                               math.sqrt((mid[0][0] - mid[0][1]) ** 2
-                                         + (mid[1][0] - mid[1][1]) ** 2 + 1.5 ** 2),
-                               places=9)
+            # before, a quarter into, half-way through the blend, in the
+            # passage (scale 0.6), after it, drone 3 alone at 0.9
+            for t in (1.0, 4.0, 6.0, 15.0, 22.0, 28.0):
+                self.assertAlmostEqual(self.value_at("distances", label, t), expected(i, j, t),
+                                       places=9, msg=(label, t))
+        self.assertTrue(math.isnan(self.value_at("distances", "desired $d_{12}$", 5.0)))
+        self.assertFalse(math.isnan(self.value_at("distances", "desired $d_{13}$", 5.0)))
         labels = self.legend_texts("distances")
         self.assertTrue(any("formation change" in text for text in labels), labels)
+
+    def test_one_desired_curve_when_every_pair_keeps_the_same(self):
+        write_run(self.run_dir, header=NEW_HEADER, rows=with_offsets(telemetry_rows(), nominal))
+        self.make_distances()
+        self.assertEqual(self.warnings, [])
+        # the synthetic triangle has all sides 10 m, at the formation scale
+        same = r"desired $\|\delta_i-\delta_j\|$"
+        self.assertAlmostEqual(self.value_at("distances", same, 15.0), 10.0 * 0.6, places=9)
+        self.assertAlmostEqual(self.value_at("distances", same, 25.0), 10.0, places=9)
+        lines = [line.get_label() for ax in self.figures["distances"].axes
+                 for line in ax.get_lines()]
+        self.assertNotIn("desired $d_{12}$", lines)
+
+    def test_some_offset_columns_only_fails_naming_telemetry(self):
+        rows = [row[:-1] for row in with_offsets(telemetry_rows()[:30], nominal)]
+        write_run(self.run_dir, header=NEW_HEADER[:-1], rows=rows)
+        self.assert_fails_naming("telemetry.csv", "delta_z")
 
     def test_depth_figure_for_six_dof(self):
         rows = with_depth(telemetry_rows(), z=lambda t, vid: 2.0 + vid + 0.1 * t,
@@ -350,7 +404,7 @@ class PlotRunNewKeysTest(unittest.TestCase):
         self.assertEqual(len(result.stdout.strip().splitlines()), len(ALL_FIGURES))
         self.assertNotIn("depth", self.make_figures())
 
-    def test_old_folder_without_new_keys_plots_as_before(self):
+    def test_old_folder_without_new_keys_plots_without_desired_distances(self):
         write_run(self.run_dir)  # the old header and a scene without the new keys
         with open(os.path.join(self.run_dir, "scene.json")) as f:
             raw = json.load(f)
@@ -358,12 +412,15 @@ class PlotRunNewKeysTest(unittest.TestCase):
             self.assertNotIn(key, raw)
         result = run_script(self.run_dir)
         self.assertEqual(result.returncode, 0, result.stderr)
-        self.assertEqual(result.stderr, "")
+        # No offsets recorded: said once, and no desired distance drawn.
+        self.assertEqual(len(result.stderr.strip().splitlines()), 1, result.stderr)
+        self.assertIn("delta_x", result.stderr)
         names = [os.path.splitext(os.path.basename(line))[0]
                  for line in result.stdout.strip().splitlines()]
         self.assertEqual(names, list(ALL_FIGURES))
         self.make_figures()
-        self.assertEqual(self.warnings, [])
+        self.assertEqual(len(self.warnings), 1)
+        self.assertIn("no desired distances", self.warnings[0])
         rows = telemetry_rows()
         # fixed obstacle, planar pair distance, nominal desired distance * scale
         x, y = sample(rows, 100, 3, "x"), sample(rows, 100, 3, "y")
@@ -373,10 +430,9 @@ class PlotRunNewKeysTest(unittest.TestCase):
         dy = sample(rows, 150, 2, "y") - sample(rows, 150, 3, "y")
         self.assertAlmostEqual(self.value_at("distances", "$d_{23}$", 15.0),
                                math.hypot(dx, dy), places=9)
-        # the synthetic triangle has all sides 10 m: one desired curve for all pairs
-        same = r"desired $\|\delta_i-\delta_j\|\cdot$scale"
-        self.assertAlmostEqual(self.value_at("distances", same, 15.0), 10.0 * 0.6, places=9)
-        self.assertAlmostEqual(self.value_at("distances", same, 25.0), 10.0, places=9)
+        lines = [line.get_label() for ax in self.figures["distances"].axes
+                 for line in ax.get_lines()]
+        self.assertFalse([label for label in lines if "desired" in label], lines)
         self.assertNotIn("formation change", " ".join(self.legend_texts("distances")))
 
     def assert_fails_naming(self, filename, *words):
