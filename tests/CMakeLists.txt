@@ -26,11 +26,13 @@ add_subdirectory(alloc)
 add_subdirectory(dds)
 add_subdirectory(system)
 
-# The figures script (python3-matplotlib) on synthetic run folders, and the
-# swarm generator.
+# The figures scripts (python3-matplotlib) on synthetic run folders, the
+# swarm generator and the sweep's grid. About 45 s of CPU, most of it drawing
+# figures; beside the unit tests (ctest -j) on a busy 2-core machine it took
+# over 120 s of wall time, hence the margin.
 add_test(NAME scripts:deploy_scripts
          COMMAND ${SHOAL_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/scripts -v)
-set_tests_properties(scripts:deploy_scripts PROPERTIES LABELS scripts TIMEOUT 120
+set_tests_properties(scripts:deploy_scripts PROPERTIES LABELS scripts TIMEOUT 300
                      ENVIRONMENT "SHOAL_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
 add_subdirectory(bench)
 
