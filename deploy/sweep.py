@@ -72,7 +72,7 @@ def ints(text: str) -> list[int]:
 def parse_args(argv: list[str]) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="shoal-sweep", description=__doc__.split("\n\n")[0])
     p.add_argument("--scenario", type=Path, default=DEFAULT_SCENARIO, help="base scenario")
-    p.add_argument("--out", type=Path, default=Path("runs") / "sweep",
+    p.add_argument("--out", type=Path, default=paths.RUNS / "sweep",
                    help="sweep folder (results.csv, runs/, figures); reused to resume")
     p.add_argument("--delays", type=floats, default=[0.0, 0.05, 0.1, 0.2, 0.5],
                    help="camera delays (s), comma-separated")
