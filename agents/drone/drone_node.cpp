@@ -217,6 +217,16 @@ void DroneNode::CommandZero() {
 }
 
 bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
+  if (!Accept(wire)) return false;
+  last_step_ = wire.step;
+  ctrl_->Step(m_, out_);
+  UpdateFlightState(wire.step);
+  NoteSuccession(wire.step);
+  Answer(wire.step, wire.stamp_ns);
+  return true;
+}
+
+bool DroneNode::Accept(const shoal_Measurement& wire) {
   if (!ctrl_) return false;  // not configured
   if (wire.run_id != run_id_) {
     NoteReject(dds::Reject::kRunId, wire.step);
@@ -249,13 +259,12 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
     --measurements_;
     return false;
   }
-  last_step_ = wire.step;
-  ctrl_->Step(m_, out_);
+  return true;
+}
+
+void DroneNode::UpdateFlightState(std::uint64_t step) {
   const bool stale = (out_.mode & kModeStale) != 0;
   const bool fresh = !stale;
-
-  // Flight state: a fresh sample ends STALE and a plant stall's FAILSAFE; a
-  // disarmed drone counts how long its data has been fresh.
   if (!armed_) {
     const bool sees = out_.neighbours_used > 0 || out_.active_leader == opt_.id;
     if (fresh && sees) {
@@ -271,7 +280,7 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
     } else if (ready != ready_to_arm_ || state_ != DroneState::kDisarmed) {
       ready_to_arm_ = ready;
       PublishStatus(DroneState::kDisarmed, ready ? "fresh data, ready to arm" : "disarmed");
-      spdlog::info("step {}: disarmed, {}", wire.step, ready ? "ready to arm" : "waiting for data");
+      spdlog::info("step {}: disarmed, {}", step, ready ? "ready to arm" : "waiting for data");
     }
   } else if (stale) {
     if (state_ != DroneState::kStale)
@@ -281,37 +290,42 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
     SetFlightState(DroneState::kRunning,
                    state_ == DroneState::kFailsafe ? "the plant is back" : "fresh data again");
   }
+}
+
+void DroneNode::NoteSuccession(std::uint64_t step) {
   // Took over the lead (the leader was lost): said once, in the status.
   if ((out_.mode & kModeSuccessor) && armed_ && state_ == DroneState::kRunning &&
       drone_detail_leading_ != out_.active_leader) {
     drone_detail_leading_ = out_.active_leader;
-    spdlog::warn("step {}: the leader is lost: drone {} takes over the reference", wire.step,
-                 opt_.id);
+    spdlog::warn("step {}: the leader is lost: drone {} takes over the reference", step, opt_.id);
     PublishStatus(DroneState::kRunning, "leading: took over the reference");
   }
+}
 
+void DroneNode::Answer(std::uint64_t step, std::int64_t measurement_stamp_ns) {
+  const bool fresh = (out_.mode & kModeStale) == 0;
   const bool thrust = armed_ && fresh && state_ == DroneState::kRunning;
   if (out_.send_acoustic && thrust) {
     const AcousticMessage a{opt_.id, m_.t_s, out_.acoustic.formation_scale};
-    dds::ToIdl(a, wire.step, opt_.id, run_id_, acoustic_sample_);
+    dds::ToIdl(a, step, opt_.id, run_id_, acoustic_sample_);
     if (acoustic_.Write(acoustic_sample_) >= 0) ++acoustic_sent_;
   }
   if (!thrust) ctrl_->WithholdLastCommand();  // zero thrust goes out, not the law's command
 
   dds::ThrustCommand c;
-  c.step = wire.step;
+  c.step = step;
   c.t_s = m_.t_s;
   c.tau = thrust ? out_.tau : Vector3d::Zero();
   c.tau_z = thrust ? out_.tau_z : 0.0;
   // Not valid: zero thrust at once (stale, rejected, disarmed).
   c.valid = thrust && (out_.mode & kModeInvalidInput) == 0;
-  c.measurement_stamp_ns = wire.stamp_ns;
+  c.measurement_stamp_ns = measurement_stamp_ns;
   c.acoustic_sent = acoustic_sent_;
   dds::ToIdl(c, opt_.id, run_id_, cmd_sample_);
   const dds_return_t rc = cmd_.Write(cmd_sample_);
-  if (rc < 0) spdlog::warn("step {}: command write failed: {}", wire.step, dds::RetcodeText(rc));
+  if (rc < 0) spdlog::warn("step {}: command write failed: {}", step, dds::RetcodeText(rc));
 
-  report_.step = wire.step;
+  report_.step = step;
   report_.t_s = m_.t_s;
   report_.out = out_;
   report_.out.tau = c.tau;
@@ -322,7 +336,6 @@ bool DroneNode::OnMeasurement(const shoal_Measurement& wire) {
   report_.rejected_samples = rejects_.total();
   dds::ToIdl(report_, opt_.id, run_id_, tel_sample_);
   tel_.Write(tel_sample_);
-  return true;
 }
 
 void DroneNode::Watch() {
@@ -382,14 +395,26 @@ void DroneNode::Watch() {
   }
 }
 
+void DroneNode::TakeControl() {
+  while (rc_.TakeOne(rc_sample_) > 0) {
+    const shoal_RunControl& rc = *rc_sample_;
+    if (dds::FromIdl(rc, order_) == dds::ConvertStatus::kOk) {
+      OnRunControl(order_);
+    } else {
+      spdlog::warn("RunControl of run {:#x} rejected: command {} or clock {} is not in the IDL",
+                   rc.run_id, static_cast<int>(rc.command), static_cast<int>(rc.clock));
+    }
+  }
+  while (arm_.TakeOne(arm_sample_) > 0) {
+    dds::FromIdl(*arm_sample_, arm_order_);
+    OnArm(arm_order_);
+  }
+}
+
 int DroneNode::Run() {
   PublishStatus(DroneState::kStarting, "waiting for run control");
   spdlog::info("drone {} up on domain {}, waiting for run control", opt_.id, opt_.domain);
-  dds::Sample<shoal_RunControl> rc;
   dds::Sample<shoal_Measurement> m;
-  dds::Sample<shoal_ArmCommand> arm;
-  RunOrder order;
-  ArmOrder arm_order;
   std::array<dds_attach_t, 4> fired{};
   while (!done_ && !stop_) {
     // While flying, wake at least once per control period (wall clock in
@@ -403,18 +428,7 @@ int DroneNode::Run() {
       spdlog::error("waitset: {}", dds::RetcodeText(n));
       return 1;
     }
-    while (rc_.TakeOne(rc) > 0) {
-      if (dds::FromIdl(*rc, order) == dds::ConvertStatus::kOk) {
-        OnRunControl(order);
-      } else {
-        spdlog::warn("RunControl of run {:#x} rejected: command {} or clock {} is not in the IDL",
-                     rc->run_id, static_cast<int>(rc->command), static_cast<int>(rc->clock));
-      }
-    }
-    while (arm_.TakeOne(arm) > 0) {
-      dds::FromIdl(*arm, arm_order);
-      OnArm(arm_order);
-    }
+    TakeControl();
     while (!done_ && meas_.TakeOne(m) > 0) {
       if (OnMeasurement(*m)) last_measurement_ns_ = WallNs();
     }

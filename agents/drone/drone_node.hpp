@@ -59,7 +59,22 @@ class DroneNode {
   bool Configure(const RunOrder& rc);
   /// Whether the sample was this run's and this drone's (and was acted on).
   bool OnMeasurement(const shoal_Measurement& m);
+  /// Whether the sample may reach the controller: this run's, this drone's,
+  /// well formed (converted into m_); a refused one is counted and logged.
+  /// Its first sample also starts the run if START is still in flight.
+  bool Accept(const shoal_Measurement& wire);
+  /// Flight state after the controller's step: a fresh sample ends STALE and
+  /// a plant stall's FAILSAFE; a disarmed drone counts how long its data has
+  /// been fresh and arms once that is enough and the supervisor asked.
+  void UpdateFlightState(std::uint64_t step);
+  /// A successor that took over the lead says so once, in its status.
+  void NoteSuccession(std::uint64_t step);
+  /// The step's answer: the acoustic message, the command (zero thrust
+  /// unless armed, fresh and running) and the telemetry.
+  void Answer(std::uint64_t step, std::int64_t measurement_stamp_ns);
   void OnArm(const ArmOrder& a);
+  /// Takes the run control and the arm decisions (converted; bad ones logged).
+  void TakeControl();
   /// Zero thrust for the last step (valid = false: the plant applies it at once).
   void CommandZero();
   /// The state while flying: RUNNING, or the failsafe/disarmed state in force.
@@ -93,6 +108,10 @@ class DroneNode {
   dds::Writer<shoal_DroneStatus> status_;
   dds::Reader<shoal_RunControl> rc_;
   dds::Reader<shoal_ArmCommand> arm_;
+  dds::Sample<shoal_RunControl> rc_sample_;  // the samples being taken
+  dds::Sample<shoal_ArmCommand> arm_sample_;
+  RunOrder order_;
+  ArmOrder arm_order_;
   dds::WaitSet waitset_;
   dds::ReadCondition meas_cond_;
   dds::ReadCondition rc_cond_;

@@ -134,7 +134,6 @@ class RunMetrics {
     double c = 0, w = 0, s = 0;
     double c_max = 0, w_max = 0, s_max = 0;
     Vector3d peak = Vector3d::Zero(), peak_after = Vector3d::Zero();
-    bool was_detour = false;
   };
   /// One step's formation error over the pairs whose both drones report.
   struct PairErrors {
