@@ -7,13 +7,15 @@
 #                            swarms, iproute2 and nftables for emulated hosts,
 #                            clang for the fuzz test (deploy/fuzz.sh),
 #                            clang-format, clang-tidy and pyflakes3 for the
-#                            lint gate (deploy/lint.sh)
+#                            lint gate (deploy/lint.sh), chromium for the
+#                            browser tests of the live view, node and npm
+#                            for the tests' MCAP and Foxglove clients
 set -euo pipefail
 
 packages=(
   build-essential cmake git pkg-config
   libeigen3-dev libspdlog-dev libfmt-dev catch2 libyaml-cpp-dev libcli11-dev
-  nlohmann-json3-dev libbenchmark-dev
+  nlohmann-json3-dev libbenchmark-dev libzstd-dev zlib1g-dev libboost-dev
   cyclonedds-dev cyclonedds-tools libssl-dev openssl
   python3 python3-matplotlib python3-numpy
   valgrind procps python3-yaml
@@ -25,7 +27,13 @@ if [ "${1:-}" = "--test" ]; then
     iproute2 nftables
     clang
     clang-format clang-tidy pyflakes3
+    chromium
   )
+  # Debian 12's node 18 is enough for the node tests (tests/node); a newer
+  # node already on PATH is used as it is.
+  if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+    packages+=(nodejs npm)
+  fi
 elif [ -n "${1:-}" ]; then
   echo "setup: unknown argument '$1' (expected nothing or --test)" >&2
   exit 2
