@@ -9,6 +9,7 @@
 
 #include "app/process.hpp"
 #include "dds/adapters.hpp"
+#include "dds/raw_tap.hpp"
 
 namespace shoal::app {
 namespace {
@@ -140,11 +141,13 @@ bool PlantNode::WaitMatched() {
   const auto deadline = std::chrono::steady_clock::now() + Seconds(opt_.match_timeout_s);
   for (;;) {
     std::vector<int> missing;
+    // Observers (recorders, viewers: dds/raw_tap.hpp) do not count as the
+    // drone or the supervisor.
     for (const Drone& d : drones_)
-      if (d.writer->MatchedReaders() < 1) missing.push_back(d.id);
+      if (dds::CountActiveReaders(d.writer->handle()) < 1) missing.push_back(d.id);
     const bool cmds = cmd_.MatchedWriters() >= static_cast<int>(drones_.size()) &&
                       acoustic_.MatchedWriters() >= static_cast<int>(drones_.size());
-    const bool sup = truth_.MatchedReaders() >= 1;
+    const bool sup = dds::CountActiveReaders(truth_.handle()) >= 1;
     if (missing.empty() && cmds && sup) return true;
     // The supervisor may give up first (it names who is missing): honour its STOP.
     if (TakeStop()) {

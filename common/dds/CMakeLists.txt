@@ -19,6 +19,7 @@ add_library(shoal_dds STATIC
   security.cpp
   senders.cpp
   signal_watcher.cpp
+  raw_tap.cpp
   waitset.cpp
 )
 target_include_directories(shoal_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)

@@ -1,0 +1,183 @@
+#include "dds/raw_tap.hpp"
+
+#include <dds/ddsi/ddsi_serdata.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <cstring>
+#include <vector>
+
+#include "dds/error.hpp"
+#include "dds/partitions.hpp"
+#include "shoal_idl.h"
+
+namespace shoal::dds {
+namespace {
+
+template <typename T>
+constexpr TapTopic TopicOf(bool per_drone, std::ptrdiff_t stamp, std::ptrdiff_t drone) {
+  return TapTopic{FindTopic(TopicTraits<T>::kName), TopicTraits<T>::kDescriptor, per_drone, stamp,
+                  drone};
+}
+
+// Every type has stamp_ns but RecorderStatus; every per-drone type has drone_id.
+#define SHOAL_TAP_DRONE(T) TopicOf<T>(true, offsetof(T, stamp_ns), offsetof(T, drone_id))
+#define SHOAL_TAP_GLOBAL(T) TopicOf<T>(false, offsetof(T, stamp_ns), -1)
+
+const std::array<TapTopic, 10> kTapTopics{{
+    SHOAL_TAP_DRONE(shoal_Measurement),
+    SHOAL_TAP_DRONE(shoal_ThrustCommand),
+    SHOAL_TAP_DRONE(shoal_AcousticOut),
+    SHOAL_TAP_GLOBAL(shoal_GroundTruth),
+    SHOAL_TAP_DRONE(shoal_DroneTelemetry),
+    SHOAL_TAP_DRONE(shoal_DroneStatus),
+    SHOAL_TAP_GLOBAL(shoal_PlantStatus),
+    SHOAL_TAP_GLOBAL(shoal_RunControl),
+    SHOAL_TAP_DRONE(shoal_ArmCommand),
+    TopicOf<shoal_RecorderStatus>(false, -1, -1),
+}};
+
+#undef SHOAL_TAP_DRONE
+#undef SHOAL_TAP_GLOBAL
+
+// The tables agree: the tap covers every topic of kTopics, in its order.
+constexpr bool SameOrder() {
+  for (std::size_t i = 0; i < kTopics.size(); ++i) {
+    if (kTopics[i].name !=
+        std::array<std::string_view, 10>{kMeasurementTopic, kThrustCommandTopic, kAcousticOutTopic,
+                                         kGroundTruthTopic, kDroneTelemetryTopic, kDroneStatusTopic,
+                                         kPlantStatusTopic, kRunControlTopic, kArmCommandTopic,
+                                         kRecorderStatusTopic}[i]) {
+      return false;
+    }
+  }
+  return true;
+}
+static_assert(SameOrder(), "RawTap's table must follow kTopics");
+
+Qos TapReaderQos(const TapTopic& t, const QosOptions& options, RawTap::Delivery delivery) {
+  Qos q = MakeQos(t.info->profile, options);
+  // Deep enough for a recorder that falls behind by the plant's window; the
+  // durability and liveliness of the profile stay (they must match).
+  q.KeepLast(options.recording_depth);
+  if (delivery == RawTap::Delivery::kBestEffort) q.BestEffort();
+  dds_qset_userdata(q.get(), kObserverUserData.data(), kObserverUserData.size());
+  return q;
+}
+
+bool IsObserver(const dds_builtintopic_endpoint_t& e) {
+  void* data = nullptr;
+  std::size_t size = 0;
+  if (e.qos == nullptr || !dds_qget_userdata(e.qos, &data, &size)) return false;
+  const bool observer =
+      size == kObserverUserData.size() && std::memcmp(data, kObserverUserData.data(), size) == 0;
+  dds_free(data);
+  return observer;
+}
+
+}  // namespace
+
+std::span<const TapTopic> TapTopics() noexcept { return kTapTopics; }
+
+std::int32_t CountActiveReaders(dds_entity_t writer) noexcept {
+  std::array<dds_instance_handle_t, 256> handles{};
+  const dds_return_t n = dds_get_matched_subscriptions(writer, handles.data(), handles.size());
+  if (n < 0) return n;
+  std::int32_t active = 0;
+  for (dds_return_t i = 0; i < std::min<dds_return_t>(n, handles.size()); ++i) {
+    dds_builtintopic_endpoint_t* e = dds_get_matched_subscription_data(writer, handles[i]);
+    if (e == nullptr) continue;  // unmatched since
+    if (!IsObserver(*e)) ++active;
+    dds_builtintopic_free_endpoint(e);
+  }
+  return active;
+}
+
+struct RawTap::Channel {
+  const TapTopic* topic;
+  Entity reader;
+  Entity condition;
+  std::vector<std::max_align_t> storage;  // one C sample of the topic's type
+
+  void* sample() { return storage.data(); }
+};
+
+RawTap::RawTap(const Participant& participant, const QosOptions& options, Delivery delivery)
+    : default_sub_(dds_create_subscriber(participant.handle(), nullptr, nullptr),
+                   "dds_create_subscriber(tap)"),
+      drones_sub_(Subscriber(participant, {kAllDronesPartition}).release()) {
+  for (const TapTopic& t : kTapTopics) {
+    const Qos topic_qos = MakeQos(t.info->profile, options);
+    const std::string name(t.info->name);
+    topics_.emplace_back(dds_create_topic(participant.handle(), t.descriptor, name.c_str(),
+                                          topic_qos.get(), nullptr),
+                         "dds_create_topic(" + name + ")");
+    const Qos reader_qos = TapReaderQos(t, options, delivery);
+    auto c = std::make_unique<Channel>();
+    c->topic = &t;
+    c->reader = Entity(dds_create_reader(t.per_drone ? drones_sub_.handle() : default_sub_.handle(),
+                                         topics_.back().handle(), reader_qos.get(), nullptr),
+                       "dds_create_reader(tap " + name + ")");
+    c->condition = Entity(dds_create_readcondition(c->reader.handle(), kNotReadMask),
+                          "dds_create_readcondition");
+    const std::size_t words =
+        (t.descriptor->m_size + sizeof(std::max_align_t) - 1) / sizeof(std::max_align_t);
+    c->storage.assign(words, std::max_align_t{});
+    channels_.push_back(std::move(c));
+  }
+}
+
+RawTap::~RawTap() {
+  for (auto& c : channels_) {
+    c->condition.reset();
+    c->reader.reset();
+    dds_sample_free(c->sample(), c->topic->descriptor, DDS_FREE_CONTENTS);
+  }
+}
+
+void RawTap::Attach(WaitSet& waitset, dds_attach_t token) {
+  for (auto& c : channels_) {
+    const dds_return_t rc = dds_waitset_attach(waitset.handle(), c->condition.handle(), token);
+    if (rc < 0) throw Error(rc, "dds_waitset_attach(tap)");
+  }
+}
+
+// Takes one sample of `c`: returns 1 when one was taken (whether or not it
+// carried data), 0 when the reader is empty, or a negative code.
+std::int32_t RawTap::TakeOne(Channel& c, const Visitor& visit, std::int32_t& visited) {
+  ddsi_serdata* sd = nullptr;
+  dds_sample_info_t info{};
+  const dds_return_t n = dds_takecdr(c.reader.handle(), &sd, 1, &info, 0);
+  if (n <= 0) return n;
+  if (info.valid_data) {
+    const std::uint32_t size = ddsi_serdata_size(sd);
+    bytes_.resize(size);
+    ddsi_serdata_to_ser(sd, 0, size, bytes_.data());
+    if (!ddsi_serdata_to_sample(sd, c.sample(), nullptr, nullptr)) {
+      ++undecodable_;
+    } else {
+      const auto* base = static_cast<const unsigned char*>(c.sample());
+      TapSample s{c.topic, -1, 0, bytes_, c.sample(), info.source_timestamp};
+      if (c.topic->drone_offset >= 0) std::memcpy(&s.drone_id, base + c.topic->drone_offset, 4);
+      if (c.topic->stamp_offset >= 0) std::memcpy(&s.stamp_ns, base + c.topic->stamp_offset, 8);
+      visit(s);
+      ++visited;
+    }
+  }
+  ddsi_serdata_unref(sd);
+  return 1;
+}
+
+std::int32_t RawTap::TakeAll(const Visitor& visit) {
+  std::int32_t visited = 0;
+  for (auto& c : channels_) {
+    for (;;) {
+      const std::int32_t r = TakeOne(*c, visit, visited);
+      if (r < 0) return r;
+      if (r == 0) break;
+    }
+  }
+  return visited;
+}
+
+}  // namespace shoal::dds
