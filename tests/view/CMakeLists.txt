@@ -1,0 +1,4 @@
+# The built-in page of shoal-view embedded as the files of agents/view/web.
+shoal_unit_test(view_page_test SOURCES page_files_test.cpp LIBS shoal_view_page)
+target_compile_definitions(view_page_test
+                           PRIVATE SHOAL_VIEW_WEB_DIR="${PROJECT_SOURCE_DIR}/agents/view/web")
