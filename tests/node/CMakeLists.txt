@@ -1,0 +1,28 @@
+# Node tests (tests/node): clients and decoders that are not shoal's, pinned
+# in package-lock.json and installed by `npm ci` into tests/node/node_modules
+# (a ctest fixture, so that every ctest run tests what the lock file says).
+find_program(SHOAL_NODE node)
+find_program(SHOAL_NPM npm)
+if(NOT SHOAL_NODE OR NOT SHOAL_NPM)
+  message(STATUS "tests/node: node or npm not found (deploy/setup.sh --test installs them): "
+                 "the node tests are not registered")
+  return()
+endif()
+
+add_test(NAME node_modules_install COMMAND ${SHOAL_NPM} ci --no-audit --no-fund
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(node_modules_install PROPERTIES FIXTURES_SETUP node_modules LABELS node
+                     TIMEOUT 300)
+
+# shoal-view's built-in page (agents/view/web) in Debian's chromium against a
+# fake viewer on the reference Foxglove WebSocket server; leaves a screenshot
+# of the map in the build folder. The test's own budget (100 s) is below
+# ctest's time-out so that it fails with its own message.
+add_test(NAME node:page_fake_server
+         COMMAND ${SHOAL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/page_fake_server.mjs
+                 --screenshot ${CMAKE_CURRENT_BINARY_DIR}/page_fake_server.png)
+set_tests_properties(node:page_fake_server PROPERTIES
+  FIXTURES_REQUIRED node_modules
+  LABELS node
+  TIMEOUT 120
+  ENVIRONMENT "SHOAL_VIEW_WEB_DIR=${PROJECT_SOURCE_DIR}/agents/view/web;SHOAL_NODE_TEST_TIMEOUT_MS=100000")
