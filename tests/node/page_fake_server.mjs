@@ -8,10 +8,11 @@
 //   node page_fake_server.mjs [--screenshot FILE] [--timeout-ms N]
 //
 // FILE also from SHOAL_VIEW_SCREENSHOT (default: page_fake_server.png in the
-// working directory); N, the budget of the whole test, from
+// temporary folder); N, the budget of the whole test, from
 // SHOAL_NODE_TEST_TIMEOUT_MS (default 100000). SHOAL_VIEW_WEB_DIR overrides
 // the page's folder.
 import assert from 'node:assert/strict';
+import os from 'node:os';
 import path from 'node:path';
 import {fileURLToPath} from 'node:url';
 import {parseArgs} from 'node:util';
@@ -25,7 +26,8 @@ const {values: args} = parseArgs({options: {
   'timeout-ms': {type: 'string'},
 }});
 const screenshotFile =
-    args.screenshot || process.env.SHOAL_VIEW_SCREENSHOT || 'page_fake_server.png';
+    args.screenshot || process.env.SHOAL_VIEW_SCREENSHOT ||
+    path.join(os.tmpdir(), 'page_fake_server.png');
 const totalMs = Number(args['timeout-ms'] || process.env.SHOAL_NODE_TEST_TIMEOUT_MS || 100000);
 const webDir = process.env.SHOAL_VIEW_WEB_DIR || path.join(here, '../../agents/view/web');
 const MODE_RGB = {lost: [0xd6, 0x28, 0x28], leading: [0xe9, 0xa2, 0x3b], armed: [0x2a, 0x9d, 0x8f]};
