@@ -25,6 +25,7 @@ add_subdirectory(sim)
 add_subdirectory(alloc)
 add_subdirectory(dds)
 add_subdirectory(view)
+add_subdirectory(mcap)
 add_subdirectory(system)
 add_subdirectory(node)
 
