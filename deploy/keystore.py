@@ -15,14 +15,15 @@
   DIR/ca/*.key             the two CAs' private keys (mode 0600, in a 0700
                            folder): keep them off the vehicles
 
-for <name> in plant, supervisor, drone-<id>. Governance: no unauthenticated
+for <name> in plant, supervisor, view, drone-<id>. Governance: no unauthenticated
 participant, discovery and liveliness encrypted, every topic's data
 encrypted and its submessages signed, read and write access control on.
 Permissions (default deny): drone N publishes ThrustCommand, AcousticOut,
 DroneTelemetry and DroneStatus only in its partition drone/N and reads only
 Measurement and ArmCommand in drone/N and RunControl; only the plant
 publishes Measurement and GroundTruth; only the supervisor publishes
-RunControl and ArmCommand.
+RunControl and ArmCommand. The supervisor reads every topic (it records
+run.mcap); the viewer (shoal-view) reads every topic and publishes nothing.
 
 `check` verifies every signature and certificate against its CA, that no
 certificate or permissions grant ends within the margin, and that no private
@@ -57,8 +58,13 @@ PLANT_PUBLISH = [(["Measurement"], "drone/*"), (["GroundTruth", "PlantStatus"], 
 PLANT_SUBSCRIBE = [(["ThrustCommand", "AcousticOut"], "drone/*"),
                    (["RunControl", "RecorderStatus"], None)]
 SUPERVISOR_PUBLISH = [(["ArmCommand"], "drone/*"), (["RunControl", "RecorderStatus"], None)]
-SUPERVISOR_SUBSCRIBE = [(["DroneTelemetry", "DroneStatus"], "drone/*"),
-                        (["GroundTruth", "PlantStatus"], None)]
+# The supervisor records every topic into run.mcap; the viewer only reads.
+ALL_DRONE_TOPICS = ["Measurement", "ThrustCommand", "AcousticOut", "DroneTelemetry", "DroneStatus",
+                    "ArmCommand"]
+ALL_RUN_TOPICS = ["GroundTruth", "PlantStatus", "RunControl", "RecorderStatus"]
+SUPERVISOR_SUBSCRIBE = [(ALL_DRONE_TOPICS, "drone/*"), (ALL_RUN_TOPICS, None)]
+VIEW_PUBLISH: list = []
+VIEW_SUBSCRIBE = [(ALL_DRONE_TOPICS, "drone/*"), (ALL_RUN_TOPICS, None)]
 
 
 def openssl(*args: str, stdin: bytes | None = None) -> bytes:
@@ -224,14 +230,15 @@ def make(out: Path, ids: list[int], days: int, domains: tuple[int, int], force: 
     now = datetime.datetime.now(datetime.timezone.utc).replace(microsecond=0)
     start, end = now - datetime.timedelta(minutes=5), now + datetime.timedelta(days=days)
     grants = [(run_keystore.PLANT, PLANT_PUBLISH, PLANT_SUBSCRIBE, None),
-              (run_keystore.SUPERVISOR, SUPERVISOR_PUBLISH, SUPERVISOR_SUBSCRIBE, None)]
+              (run_keystore.SUPERVISOR, SUPERVISOR_PUBLISH, SUPERVISOR_SUBSCRIBE, None),
+              (run_keystore.VIEW, VIEW_PUBLISH, VIEW_SUBSCRIBE, None)]
     grants += [(run_keystore.drone_identity(i), DRONE_PUBLISH, DRONE_SUBSCRIBE, i) for i in ids]
     for name, pub, sub, drone_id in grants:
         make_identity(out, name, days)
         sign(out, permissions(name, pub, sub, drone_id, lo, hi, start, end),
              out / name / "permissions.p7s")
     print(f"shoal-keystore: {out}: 2 CAs, governance for domains {lo}-{hi}, "
-          f"{len(grants)} identities (plant, supervisor, drones {','.join(map(str, ids))}), "
+          f"{len(grants)} identities (plant, supervisor, view, drones {','.join(map(str, ids))}), "
           f"valid {days} days", file=sys.stderr)
 
 

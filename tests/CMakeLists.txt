@@ -26,8 +26,8 @@ add_subdirectory(alloc)
 add_subdirectory(dds)
 add_subdirectory(view)
 add_subdirectory(mcap)
-add_subdirectory(system)
 add_subdirectory(node)
+add_subdirectory(system)
 
 # The figures scripts (python3-matplotlib) on synthetic run folders, the
 # swarm generator and the sweep's grid. About 45 s of CPU, most of it drawing

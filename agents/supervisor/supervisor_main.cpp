@@ -66,6 +66,9 @@ int main(int argc, char** argv) {
   shoal::app::AddCommonOptions(app, common);
   AddSupervisorOptions(app, opt, clock);
   app.add_flag("--no-progress", no_progress, "no progress line on stderr");
+  bool no_mcap = false;
+  app.add_flag("--no-mcap", no_mcap,
+               "do not record run.mcap (every topic, for Foxglove and replay)");
   app.add_flag("--attach", opt.attach,
                "record a run already in progress (its supervisor died): no CONFIGURE or START of "
                "a new run; the run id comes from the plant");
@@ -88,6 +91,7 @@ int main(int argc, char** argv) {
   opt.liveliness_lease = start->liveliness_lease;
   opt.security = start->security;
   opt.progress = !no_progress;
+  opt.record_mcap = !no_mcap;
   if (clock == "lockstep") opt.clock = shoal::ClockMode::kLockstep;
   if (clock == "realtime") opt.clock = shoal::ClockMode::kRealtime;
   return shoal::app::RunNode<shoal::app::SupervisorNode>("shoal-supervisor", opt);

@@ -353,8 +353,10 @@ int SupervisorNode::Run() {
   }
   if (opt_.attach) {
     if (!WaitAttach()) return Finish(stop_ ? 130 : 3, stop_ ? "interrupted" : not_ready_);
+    StartMcap();
     Event("recording");
   } else {
+    StartMcap();
     if (!WaitReady()) return Finish(stop_ ? 130 : 3, stop_ ? "interrupted" : not_ready_);
     ReportRecorded(true);  // recording from step 0: the plant keeps within reach of it
     WriteRunControl(RunCommand::kStart);

@@ -16,6 +16,8 @@
 #include "dds/rejects.hpp"
 #include "dds/shoal_dds.hpp"
 #include "dds/status_adapters.hpp"
+#include "record/mcap_sink.hpp"
+#include "record/run_observer.hpp"
 #include "run_recorder.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/fleet_monitor.hpp"
@@ -40,6 +42,8 @@ struct SupervisorOptions {
   /// Record the run in progress instead of starting one (the previous
   /// supervisor died): the run id comes from the plant's status.
   bool attach = false;
+  /// Record every topic into <out>/run.mcap (record/mcap_sink.hpp).
+  bool record_mcap = true;
 };
 
 class SupervisorNode {
@@ -112,6 +116,11 @@ class SupervisorNode {
   void AddFaults(nlohmann::json& s) const;
   Verdict Judge(int code, const std::string& reason, const nlohmann::json& s) const;
   void DrawFigures();
+  /// Starts recording run.mcap (once the run id is known).
+  void StartMcap();
+  /// Stops the observer: run.mcap has every sample; its figures go to the summary.
+  void StopMcap(nlohmann::json& summary);
+  void CloseMcap(const std::string& result, const std::string& reason);
 
   SupervisorOptions opt_;
   Scenario scenario_;
@@ -164,6 +173,8 @@ class SupervisorNode {
   dds::Topic<shoal_ArmCommand> t_arm_;  // before its writers: deleted after them
   std::vector<std::unique_ptr<dds::Publisher>> arm_pubs_;
   std::vector<std::unique_ptr<dds::Writer<shoal_ArmCommand>>> arm_writers_;  // by scenario index
+  std::unique_ptr<record::McapSink> mcap_;         // run.mcap; none with --no-mcap
+  std::unique_ptr<record::RunObserver> observer_;  // feeds mcap_ (after it: stops first)
 };
 
 }  // namespace shoal::app

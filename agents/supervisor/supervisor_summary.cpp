@@ -19,12 +19,14 @@ int SupervisorNode::Finish(int code, const std::string& reason) {
   Flush(true);
   recorder_->FlushFile();
   nlohmann::json s = Summarize();
+  StopMcap(s);
   const Verdict verdict = Judge(code, reason, s);
   s["result"] = verdict.result;
   s["reason"] = verdict.reason;
   s["failed_by"] = verdict.failed_by;
   WriteJson(s, out_dir_ + "/summary.json");
   Event(fmt::format("run end: {} ({})", verdict.result, verdict.reason));
+  CloseMcap(verdict.result, verdict.reason);
   DrawFigures();
   std::printf("%s\n", s.dump(2).c_str());
   std::printf("run folder: %s\n", std::filesystem::absolute(out_dir_).string().c_str());
@@ -144,6 +146,47 @@ void SupervisorNode::DrawFigures() {
   const int rc = std::system(cmd.c_str());
   events_.open(out_dir_ + "/events.log", std::ios::app);
   if (rc != 0) Event(fmt::format("figures: plot script failed (status {})", rc));
+}
+
+void SupervisorNode::StartMcap() {
+  if (!opt_.record_mcap || observer_) return;
+  const std::string path = out_dir_ + "/run.mcap";
+  try {
+    mcap_ = std::make_unique<record::McapSink>(path);
+  } catch (const std::exception& e) {
+    Event(fmt::format("run.mcap: not recorded: {}", e.what()));
+    return;
+  }
+  record::ObserverOptions o;
+  o.run_id = run_id_;
+  o.scenario = &scenario_;
+  observer_ = std::make_unique<record::RunObserver>(
+      participant_, dds::QosOptions{opt_.liveliness_lease, dds::kRecorderReaderDepth}, o, *mcap_);
+  observer_->Start();
+}
+
+void SupervisorNode::StopMcap(nlohmann::json& s) {
+  if (!observer_) return;
+  observer_->Stop();
+  s["mcap"] = {{"file", "run.mcap"},
+               {"messages", mcap_->messages()},
+               {"undecodable", observer_->undecodable()},
+               {"error", mcap_->error()}};
+  if (!mcap_->error().empty()) Event("run.mcap: " + mcap_->error());
+}
+
+void SupervisorNode::CloseMcap(const std::string& result, const std::string& reason) {
+  if (!mcap_) return;
+  mcap_->Finish({{"scenario.yaml", "application/yaml", scenario_.source},
+                 {"scene.json", "application/json", out_dir_ + "/scene.json"},
+                 {"summary.json", "application/json", out_dir_ + "/summary.json"},
+                 {"events.log", "text/plain", out_dir_ + "/events.log"}},
+                {{"run_id", fmt::format("{:#x}", run_id_)},
+                 {"scenario", scenario_.name},
+                 {"result", result},
+                 {"reason", reason}});
+  observer_.reset();
+  mcap_.reset();
 }
 
 }  // namespace shoal::app

@@ -16,8 +16,12 @@ namespace {
 
 template <typename T>
 constexpr TapTopic TopicOf(bool per_drone, std::ptrdiff_t stamp, std::ptrdiff_t drone) {
-  return TapTopic{FindTopic(TopicTraits<T>::kName), TopicTraits<T>::kDescriptor, per_drone, stamp,
-                  drone};
+  return TapTopic{FindTopic(TopicTraits<T>::kName),
+                  TopicTraits<T>::kDescriptor,
+                  per_drone,
+                  stamp,
+                  drone,
+                  offsetof(T, run_id)};
 }
 
 // Every type has stamp_ns but RecorderStatus; every per-drone type has drone_id.
@@ -107,11 +111,19 @@ RawTap::RawTap(const Participant& participant, const QosOptions& options, Delive
                    "dds_create_subscriber(tap)"),
       drones_sub_(Subscriber(participant, {kAllDronesPartition}).release()) {
   for (const TapTopic& t : kTapTopics) {
-    const Qos topic_qos = MakeQos(t.info->profile, options);
+    // The participant's own topic when it has one (a second create with
+    // other settings would be refused), else the profile's.
     const std::string name(t.info->name);
-    topics_.emplace_back(dds_create_topic(participant.handle(), t.descriptor, name.c_str(),
-                                          topic_qos.get(), nullptr),
-                         "dds_create_topic(" + name + ")");
+    const dds_entity_t own =
+        dds_find_topic(DDS_FIND_SCOPE_PARTICIPANT, participant.handle(), name.c_str(), nullptr, 0);
+    if (own > 0) {
+      topics_.emplace_back(own);
+    } else {
+      const Qos topic_qos = MakeQos(t.info->profile, options);
+      topics_.emplace_back(dds_create_topic(participant.handle(), t.descriptor, name.c_str(),
+                                            topic_qos.get(), nullptr),
+                           "dds_create_topic(" + name + ")");
+    }
     const Qos reader_qos = TapReaderQos(t, options, delivery);
     auto c = std::make_unique<Channel>();
     c->topic = &t;
@@ -149,20 +161,25 @@ std::int32_t RawTap::TakeOne(Channel& c, const Visitor& visit, std::int32_t& vis
   dds_sample_info_t info{};
   const dds_return_t n = dds_takecdr(c.reader.handle(), &sd, 1, &info, 0);
   if (n <= 0) return n;
-  if (info.valid_data) {
-    const std::uint32_t size = ddsi_serdata_size(sd);
-    bytes_.resize(size);
-    ddsi_serdata_to_ser(sd, 0, size, bytes_.data());
-    if (!ddsi_serdata_to_sample(sd, c.sample(), nullptr, nullptr)) {
-      ++undecodable_;
-    } else {
-      const auto* base = static_cast<const unsigned char*>(c.sample());
-      TapSample s{c.topic, -1, 0, bytes_, c.sample(), info.source_timestamp};
-      if (c.topic->drone_offset >= 0) std::memcpy(&s.drone_id, base + c.topic->drone_offset, 4);
+  const std::uint32_t size = info.valid_data ? ddsi_serdata_size(sd) : 0;
+  bytes_.resize(size);
+  if (size > 0) ddsi_serdata_to_ser(sd, 0, size, bytes_.data());
+  // A key-only notice decodes its key fields only: of use for per-drone topics.
+  const bool wanted = info.valid_data || c.topic->drone_offset >= 0;
+  if (wanted && !ddsi_serdata_to_sample(sd, c.sample(), nullptr, nullptr)) {
+    ++undecodable_;
+  } else if (wanted) {
+    const auto* base = static_cast<const unsigned char*>(c.sample());
+    TapSample s{c.topic, -1, 0, 0, bytes_, c.sample(), info.source_timestamp};
+    s.valid = info.valid_data;
+    s.instance_state = info.instance_state;
+    if (c.topic->drone_offset >= 0) std::memcpy(&s.drone_id, base + c.topic->drone_offset, 4);
+    if (s.valid) {
       if (c.topic->stamp_offset >= 0) std::memcpy(&s.stamp_ns, base + c.topic->stamp_offset, 8);
-      visit(s);
-      ++visited;
+      std::memcpy(&s.run_id, base + c.topic->run_offset, 8);
     }
+    visit(s);
+    ++visited;
   }
   ddsi_serdata_unref(sd);
   return 1;

@@ -44,6 +44,7 @@ struct TapTopic {
   bool per_drone;               ///< lives in "drone/<id>"
   std::ptrdiff_t stamp_offset;  ///< offsetof(T, stamp_ns), or -1 when T has none
   std::ptrdiff_t drone_offset;  ///< offsetof(T, drone_id), or -1 when T has none
+  std::ptrdiff_t run_offset;    ///< offsetof(T, run_id) (every shoal type has one)
 };
 
 /// Every shoal topic, in the order of kTopics.
@@ -54,9 +55,14 @@ struct TapSample {
   const TapTopic* topic;
   std::int32_t drone_id;           ///< the sample's drone_id; -1 for topics without one
   std::int64_t stamp_ns;           ///< the sample's stamp_ns (run clock); 0 when it has none
+  std::uint64_t run_id;            ///< the sample's run_id
   std::span<const std::byte> cdr;  ///< encapsulation header + payload, valid during the call
   const void* typed;               ///< the sample decoded as *topic->descriptor's C type
   dds_time_t source_timestamp;     ///< writer's clock (ns since the epoch)
+  /// False for a key-only notice (cdr empty; only drone_id is set): the
+  /// instance was disposed or its last writer is gone (instance_state).
+  bool valid = true;
+  dds_instance_state_t instance_state = DDS_IST_ALIVE;
 };
 
 class RawTap {
@@ -77,7 +83,8 @@ class RawTap {
   void Attach(WaitSet& waitset, dds_attach_t token);
 
   /// Takes every available sample of every topic, oldest first per topic,
-  /// calling `visit` for each one with valid data. Returns how many were
+  /// calling `visit` for each one with data, and for the key-only notices
+  /// of per-drone topics (a drone's writer gone). Returns how many were
   /// visited, or a negative code (the first failing take).
   using Visitor = std::function<void(const TapSample&)>;
   std::int32_t TakeAll(const Visitor& visit);

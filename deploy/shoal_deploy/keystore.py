@@ -19,7 +19,7 @@ from . import constants, paths
 SHARED_FILES = ("identity_ca.pem", "permissions_ca.pem", "governance.p7s")
 # A process's identity folder (<keystore>/<name>: cert.pem, key.pem,
 # permissions.p7s) is named as the process: plant, supervisor, drone-<id>.
-PLANT, SUPERVISOR = "plant", "supervisor"
+PLANT, SUPERVISOR, VIEW = "plant", "supervisor", "view"
 
 
 class KeystoreError(Exception):
@@ -32,7 +32,7 @@ def drone_identity(drone_id: int) -> str:
 
 def identities(ids: list[int]) -> list[str]:
     """Every identity a run of these drones needs."""
-    return [PLANT, SUPERVISOR, *[drone_identity(i) for i in ids]]
+    return [PLANT, SUPERVISOR, VIEW, *[drone_identity(i) for i in ids]]
 
 
 def missing_identities(keystore: Path, ids: list[int]) -> list[str]:

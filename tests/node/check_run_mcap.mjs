@@ -1,0 +1,115 @@
+// node check_run_mcap.mjs RUN_FOLDER
+// Reads RUN_FOLDER/run.mcap with readers that are not shoal's and checks it
+// against the same run's telemetry.csv and summary.json: a channel per topic
+// and drone, one GroundTruth, Measurement, ThrustCommand and DroneTelemetry
+// message per step (and drone), the recorded values bit-equal to the CSV's,
+// the attachments and metadata, the view channels, and a file smaller than
+// the CSV. Prints a JSON line of figures; exits 1 naming the first mismatch.
+import { readFileSync, statSync } from "node:fs";
+import { join } from "node:path";
+import { openMcap, decoders } from "./mcap_file.mjs";
+
+const dir = process.argv[2];
+if (!dir) {
+  console.error("usage: node check_run_mcap.mjs RUN_FOLDER");
+  process.exit(2);
+}
+function fail(msg) {
+  console.error(`check_run_mcap: ${msg}`);
+  process.exit(1);
+}
+function check(cond, msg) {
+  if (!cond) fail(msg);
+}
+
+const summary = JSON.parse(readFileSync(join(dir, "summary.json"), "utf8"));
+const csvText = readFileSync(join(dir, "telemetry.csv"), "utf8");
+const lines = csvText.split("\n").filter((l) => l.length > 0);
+const header = lines[0].split(",");
+const col = Object.fromEntries(header.map((h, i) => [h, i]));
+const rows = lines.slice(1).map((l) => l.split(","));
+
+const { reader, close } = await openMcap(join(dir, "run.mcap"));
+const decode = decoders(reader);
+const topics = new Map([...reader.channelsById].map(([id, c]) => [c.topic, id]));
+const ids = [...new Set(rows.map((r) => Number(r[col.id])))].sort((a, b) => a - b);
+const steps = summary.steps;
+check(Number.isInteger(steps) && steps > 0, `summary.json has no steps`);
+
+for (const t of ["/shoal/GroundTruth", "/shoal/PlantStatus", "/shoal/RunControl",
+                 "/shoal/view/scene", "/shoal/view/frame", "/shoal/events", "/foxglove/scene",
+                 "/foxglove/tf"])
+  check(topics.has(t), `no channel ${t}`);
+for (const id of ids)
+  for (const t of ["Measurement", "ThrustCommand", "DroneTelemetry", "DroneStatus"])
+    check(topics.has(`/shoal/drone/${id}/${t}`), `no channel /shoal/drone/${id}/${t}`);
+
+// Message counts from the summary's statistics.
+const stats = reader.statistics;
+check(stats, "no Statistics record");
+const count = (topic) => Number(stats.channelMessageCounts.get(topics.get(topic)) ?? 0n);
+check(count("/shoal/GroundTruth") === steps,
+      `GroundTruth: ${count("/shoal/GroundTruth")} messages for ${steps} steps`);
+for (const id of ids) {
+  for (const t of ["Measurement", "ThrustCommand", "DroneTelemetry"]) {
+    const n = count(`/shoal/drone/${id}/${t}`);
+    check(n === steps, `drone ${id} ${t}: ${n} messages for ${steps} steps`);
+  }
+}
+let total = 0;
+for (const n of stats.channelMessageCounts.values()) total += Number(n);
+check(total === Number(stats.messageCount), "per-channel counts do not add up to messageCount");
+
+// Every recorded value against the CSV: truth and telemetry by (step, id).
+const truth = new Map(), tel = new Map();
+const gtId = topics.get("/shoal/GroundTruth");
+const telIds = new Map(ids.map((id) => [topics.get(`/shoal/drone/${id}/DroneTelemetry`), id]));
+let frames = 0;
+for await (const m of reader.readMessages()) {
+  if (m.channelId === gtId) {
+    const g = decode.get(gtId)(m.data);
+    check(m.logTime === BigInt(g.stamp_ns), `GroundTruth step ${g.step}: log_time ${m.logTime} is not its stamp ${g.stamp_ns}`);
+    for (const v of g.vehicles) truth.set(`${g.step}/${v.id}`, v);
+  } else if (telIds.has(m.channelId)) {
+    const t = decode.get(m.channelId)(m.data);
+    tel.set(`${t.step}/${t.drone_id}`, t);
+  } else if (m.channelId === topics.get("/shoal/view/frame")) {
+    const f = decode.get(m.channelId)(m.data);
+    check(Array.isArray(f.drones) && typeof f.step === "number", "a view frame without drones or step");
+    ++frames;
+  }
+}
+const same = (csv, v) => Number(csv) === v;
+let compared = 0;
+for (const r of rows) {
+  const key = `${r[col.step]}/${r[col.id]}`;
+  const g = truth.get(key), t = tel.get(key);
+  check(g, `no GroundTruth for step/id ${key}`);
+  check(t, `no DroneTelemetry for step/id ${key}`);
+  for (const f of ["x", "y", "psi", "u", "v", "r", "z", "phi", "theta", "w"])
+    check(same(r[col[f]], g[f]), `step/id ${key} ${f}: csv ${r[col[f]]} mcap ${g[f]}`);
+  const vec = { tau: "tau", u_c: "u_c", u_nn: "u_nn", u_r: "u_r", u_ca: "u_ca" };
+  for (const [name, field] of Object.entries(vec))
+    ["x", "y", "n"].forEach((axis, k) =>
+      check(same(r[col[`${name}_${axis}`]], t[field][k]),
+            `step/id ${key} ${name}_${axis}: csv ${r[col[`${name}_${axis}`]]} mcap ${t[field][k]}`));
+  for (const [c, v] of [["c", t.c], ["w_norm", t.w_norm], ["s", t.s_robust],
+                        ["formation_scale", t.formation_scale], ["delta_x", t.delta[0]],
+                        ["delta_y", t.delta[1]], ["mode", t.mode]])
+    check(same(r[col[c]], v), `step/id ${key} ${c}: csv ${r[col[c]]} mcap ${v}`);
+  ++compared;
+}
+check(frames >= Math.floor(steps / 10), `${frames} view frames for ${steps} steps`);
+
+const names = reader.attachmentIndexes.map((a) => a.name);
+for (const a of ["summary.json", "scene.json", "scenario.yaml"])
+  check(names.includes(a), `no attachment ${a} (has ${names.join(", ")})`);
+const meta = reader.metadataIndexes.map((m) => m.name);
+check(meta.includes("shoal.run") && meta.includes("shoal.scenario"), `metadata: ${meta.join(", ")}`);
+
+const mcapBytes = statSync(join(dir, "run.mcap")).size, csvBytes = statSync(join(dir, "telemetry.csv")).size;
+check(mcapBytes < csvBytes, `run.mcap (${mcapBytes} B) is not smaller than telemetry.csv (${csvBytes} B)`);
+await close();
+console.log(JSON.stringify({ steps, drones: ids.length, messages: Number(stats.messageCount),
+                             rows_compared: compared, view_frames: frames, mcap_bytes: mcapBytes,
+                             csv_bytes: csvBytes, chunks: reader.chunkIndexes.length }));
