@@ -282,10 +282,6 @@ def vehicle_ids(supervisor: Path, scenario: Path) -> list[int]:
     return ids
 
 
-DEFAULT_VIEW = "127.0.0.1:8765"
-VIEW_START_S = 15.0  # for shoal-view to listen
-
-
 def parse_args(argv: list[str]) -> argparse.Namespace:
     p = argparse.ArgumentParser(
         prog="shoal-launch",
@@ -349,9 +345,6 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--no-plot", action="store_true", help="do not draw the figures")
     p.add_argument("--no-mcap", action="store_true",
                    help="the supervisor records no run.mcap (for measuring what it costs)")
-    p.add_argument("--view", nargs="?", const=DEFAULT_VIEW, metavar="ADDR:PORT",
-                   help="also start shoal-view: the run live in a browser and in Foxglove "
-                        f"(default {DEFAULT_VIEW}); it prints the URL")
     p.add_argument("--quiet", action="store_true",
                    help="do not echo the supervisor's output (it is still logged)")
     a = p.parse_args(argv)
@@ -386,7 +379,6 @@ class Launcher:
     def __init__(self, args: argparse.Namespace):
         self.args = args
         self.children: list[Child] = []
-        self.viewer: Child | None = None
         self.supervisor: Child | None = None
         self.interrupts = 0
         self.env: dict[str, str] = {}
@@ -454,7 +446,7 @@ class Launcher:
         rc = c.proc.returncode
         if c is self.supervisor or rc == 0:
             return
-        if rc == EXIT_INTERRUPTED and (self.interrupts or c is self.viewer):
+        if rc == EXIT_INTERRUPTED and self.interrupts:
             return
         tail = c.tail()
         spent = (" (no respawns left)"
@@ -616,14 +608,6 @@ class Launcher:
             common += ["--lease-ms", f"{a.lease_ms:g}"]
         if self.keystore is not None:
             common += ["--keystore", str(self.keystore)]
-        if a.view:
-            # First, so it sees the run from its start; it only reads.
-            viewer = find_binary(plant.parent, "shoal-view")
-            self.viewer = Child("view", self.wrap("supervisor", [str(viewer), *common,
-                                                                 "--listen", a.view]),
-                                logs / "view.log")
-            self.start(self.viewer, env, False)
-            self.announce_view()
         self.start(Child("plant", self.wrap("plant", [str(plant), *common, "--step-timeout-s",
                                                        str(a.step_timeout_s)]),
                          logs / "plant.log"), env, False)
@@ -646,27 +630,6 @@ class Launcher:
                                 logs / "supervisor.log")
         self.start(self.supervisor, env, not a.quiet)
 
-    def announce_view(self) -> None:
-        """Prints the viewer's URL once it listens (it prints it; port 0 picks
-        one), or why it could not start: the run goes on without it."""
-        deadline = time.monotonic() + VIEW_START_S
-        while time.monotonic() < deadline:
-            text = self.viewer.log_path.read_text(errors="replace") \
-                if self.viewer.log_path.exists() else ""
-            m = re.search(r"shoal-view: (http://\S+/)", text)
-            if m:
-                url = m.group(1)
-                print(f"shoal-launch: watch the run at {url} (Foxglove: open connection, "
-                      f"Foxglove WebSocket, {url.replace('http://', 'ws://')})",
-                      file=sys.stderr, flush=True)
-                return
-            if self.viewer.poll() is not None:
-                break
-            time.sleep(0.05)
-        print(f"shoal-launch: shoal-view did not start ({self.viewer.describe_exit()}); the run "
-              f"goes on without it:\n{self.viewer.tail()}", file=sys.stderr, flush=True)
-        self.viewer.reported = True
-
     def supervise(self, out: Path) -> int:
         # Until the supervisor ends, report any other process that ends.
         while self.supervisor.poll() is None:
@@ -677,9 +640,6 @@ class Launcher:
         for t in self.supervisor.tee_threads:
             t.join(timeout=5.0)
 
-        # The viewer serves until told: it goes with the run.
-        if self.viewer is not None and self.viewer.poll() is None:
-            children.stop([self.viewer.proc], TERM_GRACE_S, signal.SIGINT)
         # The supervisor sent STOP: the others leave by themselves, or are made to.
         stragglers = children.still_running(self.children, EXIT_GRACE_S)
         for c in stragglers:
@@ -692,8 +652,6 @@ class Launcher:
             # A process that had to be terminated, or that failed, spoils an ok
             # run; a drone started again just before the run ended may have
             # missed it and wait on: that one is not a failure.
-            if c is self.viewer:
-                continue
             if c is not self.supervisor and ((c in stragglers and not c.respawns)
                                              or (c not in stragglers
                                                  and c.proc.returncode not in CLEAN_EXITS)):

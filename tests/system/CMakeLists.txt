@@ -166,3 +166,10 @@ shoal_system_test(NAME sweep_own_state DOMAIN 207 TIMEOUT 600
                   TEST test_sweep.Sweep.test_an_own_state_sweep_maps_the_boundary_with_and_without_compensation)
 shoal_system_test(NAME own_state_delay DOMAIN 206 TIMEOUT 300
                   TEST test_safety.Safety.test_own_state_delay_unstable_yaw_is_caught_and_compensated)
+# Recorded runs (test_view.py): run.mcap in Foxglove's readers, --no-mcap.
+shoal_system_test(NAME view_mcap DOMAIN 208 TIMEOUT 600
+                  TEST test_view.McapRecording.test_run_mcap_read_by_foxglove_readers)
+shoal_system_test(NAME view_no_mcap DOMAIN 209
+                  TEST test_view.McapRecording.test_no_mcap)
+# npm ci (tests/node) first.
+set_tests_properties(system:view_mcap PROPERTIES FIXTURES_REQUIRED node_modules)
