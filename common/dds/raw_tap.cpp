@@ -102,6 +102,7 @@ struct RawTap::Channel {
   Entity reader;
   Entity condition;
   std::vector<std::max_align_t> storage;  // one C sample of the topic's type
+  std::vector<std::max_align_t> key;      // the key of a key-only notice
 
   void* sample() { return storage.data(); }
 };
@@ -135,6 +136,7 @@ RawTap::RawTap(const Participant& participant, const QosOptions& options, Delive
     const std::size_t words =
         (t.descriptor->m_size + sizeof(std::max_align_t) - 1) / sizeof(std::max_align_t);
     c->storage.assign(words, std::max_align_t{});
+    c->key.assign(words, std::max_align_t{});
     channels_.push_back(std::move(c));
   }
 }
@@ -161,23 +163,36 @@ std::int32_t RawTap::TakeOne(Channel& c, const Visitor& visit, std::int32_t& vis
   dds_sample_info_t info{};
   const dds_return_t n = dds_takecdr(c.reader.handle(), &sd, 1, &info, 0);
   if (n <= 0) return n;
-  const std::uint32_t size = info.valid_data ? ddsi_serdata_size(sd) : 0;
+  if (!info.valid_data) {
+    ddsi_serdata_unref(sd);
+    // A key-only notice (disposed, or its writers gone): the key from the
+    // instance, into storage of its own; of use for per-drone topics only.
+    if (c.topic->drone_offset < 0) return 1;
+    std::fill(c.key.begin(), c.key.end(), std::max_align_t{});
+    if (dds_instance_get_key(c.reader.handle(), info.instance_handle, c.key.data()) !=
+        DDS_RETCODE_OK)
+      return 1;
+    TapSample s{c.topic, -1, 0, 0, {}, c.key.data(), info.source_timestamp};
+    s.valid = false;
+    s.instance_state = info.instance_state;
+    std::memcpy(&s.drone_id,
+                reinterpret_cast<const unsigned char*>(c.key.data()) + c.topic->drone_offset, 4);
+    visit(s);
+    ++visited;
+    dds_sample_free(c.key.data(), c.topic->descriptor, DDS_FREE_CONTENTS);
+    return 1;
+  }
+  const std::uint32_t size = ddsi_serdata_size(sd);
   bytes_.resize(size);
-  if (size > 0) ddsi_serdata_to_ser(sd, 0, size, bytes_.data());
-  // A key-only notice decodes its key fields only: of use for per-drone topics.
-  const bool wanted = info.valid_data || c.topic->drone_offset >= 0;
-  if (wanted && !ddsi_serdata_to_sample(sd, c.sample(), nullptr, nullptr)) {
+  ddsi_serdata_to_ser(sd, 0, size, bytes_.data());
+  if (!ddsi_serdata_to_sample(sd, c.sample(), nullptr, nullptr)) {
     ++undecodable_;
-  } else if (wanted) {
+  } else {
     const auto* base = static_cast<const unsigned char*>(c.sample());
     TapSample s{c.topic, -1, 0, 0, bytes_, c.sample(), info.source_timestamp};
-    s.valid = info.valid_data;
-    s.instance_state = info.instance_state;
     if (c.topic->drone_offset >= 0) std::memcpy(&s.drone_id, base + c.topic->drone_offset, 4);
-    if (s.valid) {
-      if (c.topic->stamp_offset >= 0) std::memcpy(&s.stamp_ns, base + c.topic->stamp_offset, 8);
-      std::memcpy(&s.run_id, base + c.topic->run_offset, 8);
-    }
+    if (c.topic->stamp_offset >= 0) std::memcpy(&s.stamp_ns, base + c.topic->stamp_offset, 8);
+    std::memcpy(&s.run_id, base + c.topic->run_offset, 8);
     visit(s);
     ++visited;
   }

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <array>
 #include <vector>
 
@@ -70,11 +71,17 @@ std::string RunObserver::problem() const {
   return problem_;
 }
 
+// Batches: after data arrives the thread sleeps kBatch before it takes, so
+// one wake-up takes about kBatch's worth of samples instead of waking for
+// each (the readers' depth holds far more than that).
 void RunObserver::Loop() {
+  constexpr auto kBatch = std::chrono::milliseconds(10);
   const auto visit = [this](const dds::TapSample& s) { Visit(s); };
   std::array<dds_attach_t, 16> triggered{};
   while (!stop_) {
     (void)waitset_.Wait(DDS_MSECS(200), triggered);
+    if (stop_) break;
+    std::this_thread::sleep_for(kBatch);
     if (tap_.TakeAll(visit) < 0) spdlog::warn("observer: a take failed");
   }
   // What arrived before the stop is still handed over.
