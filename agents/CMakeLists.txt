@@ -1,2 +1,3 @@
 add_subdirectory(drone)
 add_subdirectory(supervisor)
+add_subdirectory(view)
