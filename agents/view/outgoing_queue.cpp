@@ -35,6 +35,7 @@ bool OutgoingQueue::Push(OutgoingFrame frame) {
 
 void OutgoingQueue::Pop() {
   bytes_ -= frames_.front().size();
+  if (frames_.front().droppable) ++sent_;
   frames_.pop_front();
 }
 

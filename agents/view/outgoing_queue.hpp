@@ -6,9 +6,9 @@
 // always queue: they are few and small, and a client that lost one would
 // misread everything after it.
 //
-// Pure: the server pushes under its lock and its I/O thread writes the
-// front frame, popping it once written (the frame in flight still counts
-// against the budget).
+// Pure, one thread: the server's I/O thread pushes, and writes the front
+// frame, popping it once written (the frame in flight still counts against
+// the budget).
 
 #include <cstddef>
 #include <cstdint>
@@ -55,7 +55,7 @@ class OutgoingQueue {
   bool empty() const noexcept { return frames_.empty(); }
   /// The oldest frame (the one being written); the queue must not be empty.
   const OutgoingFrame& front() const { return frames_.front(); }
-  /// The front frame was written.
+  /// The front frame was written (counted in sent() if message data).
   void Pop();
   /// Forgets every queued frame (a client being closed).
   void Clear() noexcept;
@@ -63,12 +63,15 @@ class OutgoingQueue {
   std::size_t bytes() const noexcept { return bytes_; }
   std::size_t size() const noexcept { return frames_.size(); }
   std::uint64_t dropped() const noexcept { return dropped_; }
+  /// Message data frames written (popped).
+  std::uint64_t sent() const noexcept { return sent_; }
 
  private:
   QueueBudget budget_;
   std::deque<OutgoingFrame> frames_;
   std::size_t bytes_ = 0;
   std::uint64_t dropped_ = 0;
+  std::uint64_t sent_ = 0;
 };
 
 }  // namespace shoal::view
