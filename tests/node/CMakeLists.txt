@@ -26,3 +26,15 @@ set_tests_properties(node:page_fake_server PROPERTIES
   LABELS node
   TIMEOUT 120
   ENVIRONMENT "SHOAL_VIEW_WEB_DIR=${PROJECT_SOURCE_DIR}/agents/view/web;SHOAL_NODE_TEST_TIMEOUT_MS=100000")
+
+# The Foxglove WebSocket server (agents/view/foxglove_server) through its
+# probe (tests/view/foxglove_probe.cpp): node:ws_client, node:ws_malformed,
+# node:ws_port_in_use, node:ws_http.
+foreach(test ws_client ws_malformed ws_port_in_use ws_http)
+  add_test(NAME node:${test} COMMAND ${SHOAL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/${test}.mjs)
+  set_tests_properties(node:${test} PROPERTIES
+    LABELS node
+    FIXTURES_REQUIRED node_modules
+    TIMEOUT 180
+    ENVIRONMENT "SHOAL_FOXGLOVE_PROBE=$<TARGET_FILE:foxglove_probe>")
+endforeach()
