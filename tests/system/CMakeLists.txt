@@ -166,3 +166,21 @@ shoal_system_test(NAME sweep_own_state DOMAIN 207 TIMEOUT 600
                   TEST test_sweep.Sweep.test_an_own_state_sweep_maps_the_boundary_with_and_without_compensation)
 shoal_system_test(NAME own_state_delay DOMAIN 206 TIMEOUT 300
                   TEST test_safety.Safety.test_own_state_delay_unstable_yaw_is_caught_and_compensated)
+# Watching and replaying (test_view.py): run.mcap in Foxglove's readers, a live
+# shoal-view with a Foxglove client and Debian's chromium, replay, bad input.
+shoal_system_test(NAME view_mcap DOMAIN 208 TIMEOUT 600
+                  TEST test_view.McapRecording.test_run_mcap_read_by_foxglove_readers)
+shoal_system_test(NAME view_no_mcap DOMAIN 209
+                  TEST test_view.McapRecording.test_no_mcap)
+shoal_system_test(NAME view_live_foxglove DOMAIN 210 TIMEOUT 300 SERIAL
+                  TEST test_view.LiveView.test_foxglove_client_and_a_client_that_never_reads)
+shoal_system_test(NAME view_live_page DOMAIN 211 TIMEOUT 300 SERIAL
+                  TEST test_view.LiveView.test_page_draws_the_swarm_and_a_lost_drone)
+shoal_system_test(NAME view_replay DOMAIN 212 TIMEOUT 300
+                  TEST test_view.Replay.test_replay_to_a_foxglove_client)
+shoal_system_test(NAME view_bad_input DOMAIN 213 TIMEOUT 300
+                  TEST test_view.Replay.test_bad_replay_files_and_a_port_in_use)
+# npm ci (tests/node) first; without node the fixture does not exist and
+# these fail naming node.
+set_tests_properties(system:view_mcap system:view_live_foxglove system:view_live_page
+                     system:view_replay PROPERTIES FIXTURES_REQUIRED node_modules)

@@ -1,0 +1,183 @@
+"""Watching and replaying runs: run.mcap read by Foxglove's own readers, a
+live shoal-view with a Foxglove WebSocket client and a browser, replay, and
+bad input. Every client here is not shoal's: @mcap/core, @foxglove/ws-protocol,
+@foxglove/omgidl-serialization (tests/node) and Debian's chromium."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import socket
+import subprocess
+import threading
+import time
+import unittest
+from pathlib import Path
+
+from shoal_system import (LONG_LEASE, SCENARIOS, SOURCE, ShoalTestCase, interrupt,
+                          scenario_variant, summary)
+
+NODE_DIR = SOURCE / "tests" / "node"
+NODE = shutil.which("node") or "node"
+URL_LINE = re.compile(r"shoal-view: (http://\S+)/")
+
+
+class ViewTestCase(ShoalTestCase):
+    def short_mission(self, name: str, seconds: int, clock: str = "lockstep") -> Path:
+        """paper-complete (obstacle, passage, three drones), cut short."""
+        return scenario_variant(SCENARIOS / "paper-complete.yaml", self.out / f"{name}.yaml",
+                                {"duration_s:": f"duration_s: {seconds}",
+                                 "clock:": f"clock: {clock}"})
+
+    def node(self, script: str, *args: str, timeout: float) -> subprocess.CompletedProcess:
+        r = subprocess.run([NODE, str(NODE_DIR / script), *map(str, args)], capture_output=True,
+                           text=True, timeout=timeout, check=False)
+        self.assertEqual(r.returncode, 0, f"{script}: {r.stdout}\n{r.stderr}")
+        return r
+
+    def viewer(self, *args: str, log: str = "view.log") -> tuple[subprocess.Popen, str]:
+        """shoal-view on a free port; returns it and its base URL."""
+        p = self.spawn([self.bin / "shoal-view", "--listen", "127.0.0.1:0", *args], log)
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            m = URL_LINE.search(self.read_log(log)) if (self.out / log).exists() else None
+            if m:
+                return p, m.group(1)
+            if p.poll() is not None:
+                self.fail(f"shoal-view ended ({p.returncode}): {self.read_log(log)}")
+            time.sleep(0.05)
+        self.fail(f"shoal-view printed no URL: {self.read_log(log)}")
+
+
+class McapRecording(ViewTestCase):
+    def test_run_mcap_read_by_foxglove_readers(self):
+        """A lockstep run with a viewer attached: run.mcap opens in @mcap/core
+        and decodes with Foxglove's omgidl CDR reader, one message per step
+        and drone, bit-equal to telemetry.csv; the flight is the harness's."""
+        scenario = self.short_mission("mission", 20)
+        view, url = self.viewer("--domain", str(self.domain), *LONG_LEASE)
+        run = self.out / "run"
+        r = self.launch(scenario, run, *LONG_LEASE, timeout=240)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIsNone(view.poll(), "the viewer ended during the run")
+        self.harness(scenario, self.out / "harness")
+        self.assert_same_flight(run, self.out / "harness")
+        s = summary(run)
+        self.assertEqual(s["mcap"]["error"], "")
+        self.assertEqual(s["mcap"]["undecodable"], 0)
+        out = json.loads(self.node("check_run_mcap.mjs", run, timeout=240).stdout.splitlines()[-1])
+        self.assertEqual(out["steps"], s["steps"])
+        self.assertEqual(out["drones"], 3)
+        self.assertEqual(out["rows_compared"], 3 * s["steps"])
+        self.assertLess(out["mcap_bytes"], out["csv_bytes"])
+        print(f"run.mcap: {out}")
+
+    def test_no_mcap(self):
+        scenario = self.short_mission("mission", 2)
+        run = self.out / "run"
+        p = self.supervisor(scenario, run, "--no-mcap")
+        self.plant()
+        for i in (1, 2, 3):
+            self.drone(i)
+        self.assertEqual(self.wait(p, 120), 0, self.read_log("supervisor.log"))
+        self.assertFalse((run / "run.mcap").exists())
+        self.assertNotIn("mcap", summary(run))
+
+
+class LiveView(ViewTestCase):
+    def test_foxglove_client_and_a_client_that_never_reads(self):
+        """A realtime run watched by a Foxglove WebSocket client that decodes
+        100 GroundTruth messages with increasing stamps, beside a client that
+        never reads: the run has no late command."""
+        scenario = self.short_mission("live", 12, clock="realtime")
+        view, url = self.viewer("--domain", str(self.domain))
+        run = self.out / "run"
+        launcher = {}
+        t = threading.Thread(target=lambda: launcher.update(
+            r=self.launch(scenario, run, timeout=240)))
+        t.start()
+        out = self.node("ws_live.mjs", url.replace("http://", "ws://"), "--count", "100",
+                        "--timeout-s", "120", timeout=180)
+        t.join()
+        self.assertEqual(launcher["r"].returncode, 0, launcher["r"].stderr)
+        got = json.loads(out.stdout.splitlines()[-1])
+        self.assertEqual(got["messages"], 100)
+        self.assertEqual(got["vehicles"], 3)
+        s = summary(run)
+        self.assertEqual(s.get("late_commands", 0), 0, s)
+        self.assertEqual(s["misses"], 0)
+        self.assertIsNone(view.poll(), "the viewer ended")
+
+    def test_page_draws_the_swarm_and_a_lost_drone(self):
+        """Debian's chromium on the built-in page during a realtime run: a
+        marker per drone that moves; a killed drone shows as lost."""
+        scenario = self.short_mission("page", 40, clock="realtime")
+        view, url = self.viewer("--domain", str(self.domain))
+        run = self.out / "run"
+        sup = self.supervisor(scenario, run)
+        self.plant()
+        drones = {i: self.drone(i) for i in (1, 2, 3)}
+        shot = self.out / "page.png"
+        page = subprocess.Popen([NODE, str(NODE_DIR / "page_live.mjs"), url + "/", "--drones", "3",
+                                 "--lost", "3", "--screenshot", str(shot), "--timeout-s", "120"],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.procs.append(page)
+        lines = []
+        for line in page.stdout:
+            lines.append(line)
+            if line.startswith("kill 3"):
+                drones[3].kill()
+                break
+        rest, err = page.communicate(timeout=150)
+        self.assertEqual(page.returncode, 0, "".join(lines) + rest + err)
+        got = json.loads(rest.splitlines()[-1])
+        self.assertEqual(got["lost"], "lost")
+        self.assertTrue(shot.stat().st_size > 10_000)
+        interrupt(sup)
+        self.wait(sup, 60)
+
+
+class Replay(ViewTestCase):
+    def recorded(self) -> Path:
+        scenario = self.short_mission("replayed", 5)
+        run = self.out / "run"
+        r = self.launch(scenario, run, *LONG_LEASE, timeout=180)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        return run / "run.mcap"
+
+    def test_replay_to_a_foxglove_client(self):
+        mcap = self.recorded()
+        view, url = self.viewer("--replay", str(mcap), "--speed", "4", "--exit-at-end")
+        out = self.node("ws_live.mjs", url.replace("http://", "ws://"), "--count", "100",
+                        "--timeout-s", "60", timeout=90)
+        self.assertEqual(json.loads(out.stdout.splitlines()[-1])["messages"], 100)
+        self.assertEqual(self.wait(view, 60), 0, self.read_log("view.log"))
+
+    def test_bad_replay_files_and_a_port_in_use(self):
+        mcap = self.recorded()
+        data = mcap.read_bytes()
+        cut = self.out / "cut.mcap"
+        cut.write_bytes(data[: len(data) // 2])
+        flipped = bytearray(data)
+        flipped[len(data) // 3] ^= 0xFF  # inside a chunk's compressed records
+        bad = self.out / "flipped.mcap"
+        bad.write_bytes(bytes(flipped))
+        for f in (cut, bad):
+            r = subprocess.run([str(self.bin / "shoal-view"), "--replay", str(f), "--listen",
+                                "127.0.0.1:0"], capture_output=True, text=True, timeout=60)
+            self.assertNotEqual(r.returncode, 0, f"{f.name}: {r.stdout}{r.stderr}")
+            self.assertRegex(r.stdout + r.stderr, r"offset \d+", f.name)
+            self.assertIn(f.name, r.stdout + r.stderr)
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            s.listen()
+            port = s.getsockname()[1]
+            r = subprocess.run([str(self.bin / "shoal-view"), "--replay", str(mcap), "--listen",
+                                f"127.0.0.1:{port}"], capture_output=True, text=True, timeout=60)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn(f"127.0.0.1:{port}", r.stdout + r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
