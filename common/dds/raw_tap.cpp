@@ -1,6 +1,7 @@
 #include "dds/raw_tap.hpp"
 
 #include <dds/ddsi/ddsi_serdata.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cstddef>
@@ -102,7 +103,6 @@ struct RawTap::Channel {
   Entity reader;
   Entity condition;
   std::vector<std::max_align_t> storage;  // one C sample of the topic's type
-  std::vector<std::max_align_t> key;      // the key of a key-only notice
 
   void* sample() { return storage.data(); }
 };
@@ -136,7 +136,6 @@ RawTap::RawTap(const Participant& participant, const QosOptions& options, Delive
     const std::size_t words =
         (t.descriptor->m_size + sizeof(std::max_align_t) - 1) / sizeof(std::max_align_t);
     c->storage.assign(words, std::max_align_t{});
-    c->key.assign(words, std::max_align_t{});
     channels_.push_back(std::move(c));
   }
 }
@@ -164,22 +163,30 @@ std::int32_t RawTap::TakeOne(Channel& c, const Visitor& visit, std::int32_t& vis
   const dds_return_t n = dds_takecdr(c.reader.handle(), &sd, 1, &info, 0);
   if (n <= 0) return n;
   if (!info.valid_data) {
+    // A key-only notice (disposed, or its writers gone; the instance may be
+    // gone with it). Every keyed shoal type has the key drone_id alone, its
+    // first field: the serialized key is the 4-byte encapsulation header
+    // (odd second byte: little endian) and that int32.
+    std::array<unsigned char, 12> key{};
+    const std::uint32_t key_size = ddsi_serdata_size(sd);
+    const bool keyed = c.topic->drone_offset >= 0 && key_size >= 8 && key_size <= key.size();
+    if (keyed) ddsi_serdata_to_ser(sd, 0, key_size, key.data());
     ddsi_serdata_unref(sd);
-    // A key-only notice (disposed, or its writers gone): the key from the
-    // instance, into storage of its own; of use for per-drone topics only.
-    if (c.topic->drone_offset < 0) return 1;
-    std::fill(c.key.begin(), c.key.end(), std::max_align_t{});
-    if (dds_instance_get_key(c.reader.handle(), info.instance_handle, c.key.data()) !=
-        DDS_RETCODE_OK)
-      return 1;
-    TapSample s{c.topic, -1, 0, 0, {}, c.key.data(), info.source_timestamp};
+    if (!keyed) return 1;
+    const bool little = (key[1] & 1) != 0;
+    // XCDR2 of an appendable type: a DHEADER (the key's length, 4) first.
+    const std::size_t at = key_size == 12 ? 8 : 4;
+    const std::uint32_t u = little ? (key[at] | key[at + 1] << 8 | key[at + 2] << 16 |
+                                      static_cast<std::uint32_t>(key[at + 3]) << 24)
+                                   : (key[at + 3] | key[at + 2] << 8 | key[at + 1] << 16 |
+                                      static_cast<std::uint32_t>(key[at]) << 24);
+    spdlog::debug("tap: {} notice for drone {} (key {} bytes, state {})", c.topic->info->name, u,
+                  key_size, static_cast<int>(info.instance_state));
+    TapSample s{c.topic, static_cast<std::int32_t>(u), 0, 0, {}, nullptr, info.source_timestamp};
     s.valid = false;
     s.instance_state = info.instance_state;
-    std::memcpy(&s.drone_id,
-                reinterpret_cast<const unsigned char*>(c.key.data()) + c.topic->drone_offset, 4);
     visit(s);
     ++visited;
-    dds_sample_free(c.key.data(), c.topic->descriptor, DDS_FREE_CONTENTS);
     return 1;
   }
   const std::uint32_t size = ddsi_serdata_size(sd);

@@ -57,8 +57,8 @@ struct TapSample {
   std::int64_t stamp_ns;           ///< the sample's stamp_ns (run clock); 0 when it has none
   std::uint64_t run_id;            ///< the sample's run_id
   std::span<const std::byte> cdr;  ///< encapsulation header + payload, valid during the call
-  const void* typed;               ///< the sample decoded as *topic->descriptor's C type
-  dds_time_t source_timestamp;     ///< writer's clock (ns since the epoch)
+  const void* typed;  ///< the sample decoded as *topic->descriptor's C type (null for a notice)
+  dds_time_t source_timestamp;  ///< writer's clock (ns since the epoch)
   /// False for a key-only notice (cdr empty; only drone_id is set): the
   /// instance was disposed or its last writer is gone (instance_state).
   bool valid = true;

@@ -94,8 +94,10 @@ class LiveView(ViewTestCase):
         view, url = self.viewer("--domain", str(self.domain))
         run = self.out / "run"
         launcher = {}
+        # Half real time: 20 ms of wall clock per step, the margin of a busy
+        # machine (late commands here would not be the viewer's).
         t = threading.Thread(target=lambda: launcher.update(
-            r=self.launch(scenario, run, timeout=240)))
+            r=self.launch(scenario, run, "--rate", "0.5", timeout=240)))
         t.start()
         out = self.node("ws_live.mjs", url.replace("http://", "ws://"), "--count", "100",
                         "--timeout-s", "120", timeout=180)
@@ -140,7 +142,7 @@ class LiveView(ViewTestCase):
 
 class Replay(ViewTestCase):
     def recorded(self) -> Path:
-        scenario = self.short_mission("replayed", 5)
+        scenario = self.short_mission("replayed", 20)
         run = self.out / "run"
         r = self.launch(scenario, run, *LONG_LEASE, timeout=180)
         self.assertEqual(r.returncode, 0, r.stderr)
@@ -148,7 +150,8 @@ class Replay(ViewTestCase):
 
     def test_replay_to_a_foxglove_client(self):
         mcap = self.recorded()
-        view, url = self.viewer("--replay", str(mcap), "--speed", "4", "--exit-at-end")
+        # 20 s of run at 2x: 10 s to connect and see 100 of its 2000 steps.
+        view, url = self.viewer("--replay", str(mcap), "--speed", "2", "--exit-at-end")
         out = self.node("ws_live.mjs", url.replace("http://", "ws://"), "--count", "100",
                         "--timeout-s", "60", timeout=90)
         self.assertEqual(json.loads(out.stdout.splitlines()[-1])["messages"], 100)
