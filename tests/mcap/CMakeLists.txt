@@ -1,0 +1,6 @@
+# The MCAP writer and reader, round trip and damaged files; the
+# steady-state allocations in an executable of its own (it
+# replaces operator new).
+shoal_unit_test(mcap_test SOURCES mcap_roundtrip_test.cpp mcap_damage_test.cpp
+                LIBS shoal_mcap)
+shoal_unit_test(mcap_alloc_test SOURCES mcap_alloc_test.cpp LIBS shoal_mcap)
