@@ -1,6 +1,6 @@
-# The MCAP writer and reader, round trip and damaged files; the
-# steady-state allocations in an executable of its own (it
+# The MCAP writer and reader, round trip and damaged files, and the replay's
+# pacing; the steady-state allocations in an executable of its own (it
 # replaces operator new).
-shoal_unit_test(mcap_test SOURCES mcap_roundtrip_test.cpp mcap_damage_test.cpp
+shoal_unit_test(mcap_test SOURCES mcap_roundtrip_test.cpp mcap_damage_test.cpp player_test.cpp
                 LIBS shoal_mcap)
 shoal_unit_test(mcap_alloc_test SOURCES mcap_alloc_test.cpp LIBS shoal_mcap)
