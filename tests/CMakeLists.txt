@@ -25,6 +25,7 @@ add_subdirectory(sim)
 add_subdirectory(alloc)
 add_subdirectory(dds)
 add_subdirectory(mcap)
+add_subdirectory(node)
 add_subdirectory(system)
 
 # The figures scripts (python3-matplotlib) on synthetic run folders, the

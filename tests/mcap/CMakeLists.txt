@@ -4,3 +4,9 @@
 shoal_unit_test(mcap_test SOURCES mcap_roundtrip_test.cpp mcap_damage_test.cpp player_test.cpp
                 LIBS shoal_mcap)
 shoal_unit_test(mcap_alloc_test SOURCES mcap_alloc_test.cpp LIBS shoal_mcap)
+
+# Files of known content for the reader that is not ours (tests/node,
+# node:read_mcap_sample).
+add_executable(mcap_sample mcap_sample.cpp)
+target_link_libraries(mcap_sample PRIVATE shoal_mcap nlohmann_json::nlohmann_json)
+shoal_target_defaults(mcap_sample)
