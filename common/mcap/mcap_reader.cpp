@@ -71,7 +71,7 @@ class Reader::State {
   /// Where a record is: its offset in the file and, inside a chunk, its
   /// offset in the chunk's uncompressed records.
   struct Where {
-    Where(std::uint64_t at) : offset(at) {}  // NOLINT(google-explicit-constructor)
+    Where(std::uint64_t at) : offset(at) {}  // implicit: Fail(at, ...) for a whole record
     Where(std::uint64_t at, std::uint64_t in) : offset(at), in_chunk(in) {}
     std::uint64_t offset;
     std::optional<std::uint64_t> in_chunk;

@@ -89,7 +89,7 @@ TEST_CASE("player: a speed that is not positive and finite is refused, naming it
   CHECK(p.RunTime(kT0 + 1s) == kStart + kSecond);
 }
 
-TEST_CASE("player: the run clock stops at the end; seek stays within the run", "[player]") {
+TEST_CASE("player: the run clock stops at the end, and seek stays within the run", "[player]") {
   Player p(kStart, kEnd);
   p.Play(kT0);
   CHECK_FALSE(p.Finished(kT0 + 19s));

@@ -9,7 +9,10 @@ if(NOT SHOAL_NODE OR NOT SHOAL_NPM)
   return()
 endif()
 
-add_test(NAME node_modules_install COMMAND ${SHOAL_NPM} ci --no-audit --no-fund
+# npm ci again only when the lock file is newer than the installation.
+add_test(NAME node_modules_install
+         COMMAND sh -c "test node_modules/.package-lock.json -nt package-lock.json || \"$0\" ci --no-audit --no-fund"
+                 ${SHOAL_NPM}
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(node_modules_install PROPERTIES FIXTURES_SETUP node_modules LABELS node
                      TIMEOUT 300)
@@ -38,3 +41,10 @@ foreach(test ws_client ws_malformed ws_port_in_use ws_http)
     TIMEOUT 180
     ENVIRONMENT "SHOAL_FOXGLOVE_PROBE=$<TARGET_FILE:foxglove_probe>")
 endforeach()
+
+# shoal's MCAP files (tests/mcap/mcap_sample.cpp) read by @mcap/core, indexed and streamed.
+add_test(NAME node:read_mcap_sample COMMAND ${SHOAL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/read_mcap_sample.mjs
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(node:read_mcap_sample PROPERTIES LABELS node TIMEOUT 120
+                     FIXTURES_REQUIRED node_modules
+                     ENVIRONMENT "SHOAL_MCAP_SAMPLE=$<TARGET_FILE:mcap_sample>")
