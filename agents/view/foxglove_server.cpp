@@ -56,7 +56,7 @@ constexpr auto kAcceptRetry = std::chrono::milliseconds(100);
 constexpr auto kPollPeriod = std::chrono::milliseconds(1);
 constexpr int kIdlePolls = 200;
 constexpr std::size_t kMaxClientMessage = std::size_t{1} << 20;
-constexpr std::uint64_t kHttpBodyLimit = 64 * 1024;
+constexpr std::uint64_t kHttpBodyLimit = std::uint64_t{64} << 10;
 
 std::string Remote(const tcp::socket& socket) {
   beast::error_code ec;

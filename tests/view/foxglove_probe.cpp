@@ -120,7 +120,8 @@ void PublishLoop(FoxgloveServer& server, const Channels& c, const Options& o) {
   const double elapsed_ms = ms(Clock::now() - t0);
   std::sort(calls_us.begin(), calls_us.end());
   const auto quantile = [&](double q) {
-    return calls_us.empty() ? 0.0 : calls_us[static_cast<std::size_t>(q * (calls_us.size() - 1))];
+    const auto last = static_cast<double>(calls_us.size() - 1);
+    return calls_us.empty() ? 0.0 : calls_us[static_cast<std::size_t>(q * last)];
   };
   Say({{"event", "published"},
        {"count", published},
@@ -207,9 +208,7 @@ int Serve(const Options& o, const shoal::view::ListenAddress& at) {
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int Main(int argc, char** argv) {
   // The log goes to stderr: stdout is the test's.
   spdlog::set_default_logger(spdlog::stderr_color_mt("probe"));
   CLI::App app{"A Foxglove WebSocket server with test channels (tests/node/ws_*.mjs)"};
@@ -243,4 +242,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   return Serve(o, at);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Main(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "foxglove_probe: " << e.what() << "\n";
+    return 1;
+  }
 }
