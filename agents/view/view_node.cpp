@@ -24,8 +24,7 @@ ViewNode::ViewNode(const ViewOptions& o) : opt_(o) {
     oo.delivery = dds::RawTap::Delivery::kBestEffort;  // a stuck viewer holds no writer up
     oo.every_steps = o.every_steps;
     observer_ = std::make_unique<record::RunObserver>(
-        *participant_, dds::QosOptions{o.liveliness_lease, dds::kRecorderReaderDepth}, oo,
-        *sink_);
+        *participant_, dds::QosOptions{o.liveliness_lease, dds::kRecorderReaderDepth}, oo, *sink_);
     observer_->Start();
   }
   std::printf("shoal-view: http://%s/%s\n", FormatListen(o.address, server_->port()).c_str(),

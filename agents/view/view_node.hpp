@@ -22,10 +22,10 @@ class Replay;
 struct ViewOptions {
   std::string address = "127.0.0.1";
   std::uint16_t port = 8765;
-  std::string replay;    ///< run.mcap to play; empty: live
-  double speed = 1.0;    ///< replay: run seconds per wall second
+  std::string replay;        ///< run.mcap to play; empty: live
+  double speed = 1.0;        ///< replay: run seconds per wall second
   bool exit_at_end = false;  ///< replay: exit when the file is played
-  int every_steps = 10;  ///< live: a view frame every that many steps
+  int every_steps = 10;      ///< live: a view frame every that many steps
   dds_domainid_t domain = 0;
   dds_duration_t liveliness_lease = dds::kDefaultLivelinessLease;
   std::optional<dds::SecurityFiles> security;

@@ -20,6 +20,7 @@ add_library(shoal_dds STATIC
   senders.cpp
   signal_watcher.cpp
   raw_tap.cpp
+  cdr_peek.cpp
   waitset.cpp
 )
 target_include_directories(shoal_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)

@@ -1,13 +1,15 @@
 #include "dds/raw_tap.hpp"
 
 #include <dds/ddsi/ddsi_serdata.h>
-#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cstddef>
 #include <cstring>
+#include <optional>
+#include <span>
 #include <vector>
 
+#include "dds/cdr_peek.hpp"
 #include "dds/error.hpp"
 #include "dds/partitions.hpp"
 #include "shoal_idl.h"
@@ -16,23 +18,27 @@ namespace shoal::dds {
 namespace {
 
 template <typename T>
-constexpr TapTopic TopicOf(bool per_drone, std::ptrdiff_t stamp, std::ptrdiff_t drone) {
+constexpr TapTopic TopicOf(bool per_drone, std::ptrdiff_t stamp, std::ptrdiff_t drone,
+                           bool decode = true) {
   return TapTopic{FindTopic(TopicTraits<T>::kName),
                   TopicTraits<T>::kDescriptor,
                   per_drone,
                   stamp,
                   drone,
-                  offsetof(T, run_id)};
+                  offsetof(T, run_id),
+                  decode};
 }
 
 // Every type has stamp_ns but RecorderStatus; every per-drone type has drone_id.
 #define SHOAL_TAP_DRONE(T) TopicOf<T>(true, offsetof(T, stamp_ns), offsetof(T, drone_id))
 #define SHOAL_TAP_GLOBAL(T) TopicOf<T>(false, offsetof(T, stamp_ns), -1)
+// The per-step @final types whose head is read from the bytes (cdr_peek.hpp).
+#define SHOAL_TAP_HEAD(T) TopicOf<T>(true, offsetof(T, stamp_ns), offsetof(T, drone_id), false)
 
 const std::array<TapTopic, 10> kTapTopics{{
-    SHOAL_TAP_DRONE(shoal_Measurement),
-    SHOAL_TAP_DRONE(shoal_ThrustCommand),
-    SHOAL_TAP_DRONE(shoal_AcousticOut),
+    SHOAL_TAP_HEAD(shoal_Measurement),
+    SHOAL_TAP_HEAD(shoal_ThrustCommand),
+    SHOAL_TAP_HEAD(shoal_AcousticOut),
     SHOAL_TAP_GLOBAL(shoal_GroundTruth),
     SHOAL_TAP_DRONE(shoal_DroneTelemetry),
     SHOAL_TAP_DRONE(shoal_DroneStatus),
@@ -44,6 +50,17 @@ const std::array<TapTopic, 10> kTapTopics{{
 
 #undef SHOAL_TAP_DRONE
 #undef SHOAL_TAP_GLOBAL
+#undef SHOAL_TAP_HEAD
+
+// The head PeekDroneHead reads: drone_id, run_id, step, stamp_ns, in order.
+template <typename T>
+constexpr bool HeadLayout() {
+  return offsetof(T, drone_id) == 0 && offsetof(T, run_id) == 8 && offsetof(T, step) == 16 &&
+         offsetof(T, stamp_ns) == 24;
+}
+static_assert(HeadLayout<shoal_Measurement>() && HeadLayout<shoal_ThrustCommand>() &&
+                  HeadLayout<shoal_AcousticOut>(),
+              "the peeked types must begin with drone_id, run_id, step, stamp_ns");
 
 // The tables agree: the tap covers every topic of kTopics, in its order.
 constexpr bool SameOrder() {
@@ -65,9 +82,31 @@ Qos TapReaderQos(const TapTopic& t, const QosOptions& options, RawTap::Delivery 
   // Deep enough for a recorder that falls behind by the plant's window; the
   // durability and liveliness of the profile stay (they must match).
   q.KeepLast(options.recording_depth);
-  if (delivery == RawTap::Delivery::kBestEffort) q.BestEffort();
+  // Best effort for the per-step streams only: the status and run-control
+  // topics keep their reliability (keep-last 1: a stuck reader holds no
+  // writer up), and so their instance notices (a drone gone).
+  const bool stream = t.info->profile == Profile::kLockstepStream ||
+                      t.info->profile == Profile::kRecording ||
+                      t.info->profile == Profile::kSensorStream;
+  if (delivery == RawTap::Delivery::kBestEffort && stream) q.BestEffort();
   dds_qset_userdata(q.get(), kObserverUserData.data(), kObserverUserData.size());
   return q;
+}
+
+// The drone id of a key-only notice's serialized key. Every keyed shoal
+// type has the key drone_id alone, its first field: the 4-byte
+// encapsulation header (odd second byte: little endian), in XCDR2 of an
+// appendable type a DHEADER (4), then the int32.
+std::optional<std::int32_t> KeyDroneId(std::span<const std::byte> key) {
+  if (key.size() != 8 && key.size() != 12) return std::nullopt;
+  const bool little = (static_cast<unsigned>(key[1]) & 1) != 0;
+  const std::size_t at = key.size() == 12 ? 8 : 4;
+  std::uint32_t u = 0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto b = static_cast<std::uint32_t>(key[at + i]);
+    u |= little ? b << (8 * i) : b << (8 * (3 - i));
+  }
+  return static_cast<std::int32_t>(u);
 }
 
 bool IsObserver(const dds_builtintopic_endpoint_t& e) {
@@ -102,7 +141,9 @@ struct RawTap::Channel {
   const TapTopic* topic;
   Entity reader;
   Entity condition;
-  std::vector<std::max_align_t> storage;  // one C sample of the topic's type
+  // One C sample of the topic's type, zeroed. (Of 8-byte words: a zeroed
+  // std::max_align_t leaves its long double's padding bytes undefined.)
+  std::vector<std::uint64_t> storage;
 
   void* sample() { return storage.data(); }
 };
@@ -134,8 +175,8 @@ RawTap::RawTap(const Participant& participant, const QosOptions& options, Delive
     c->condition = Entity(dds_create_readcondition(c->reader.handle(), kNotReadMask),
                           "dds_create_readcondition");
     const std::size_t words =
-        (t.descriptor->m_size + sizeof(std::max_align_t) - 1) / sizeof(std::max_align_t);
-    c->storage.assign(words, std::max_align_t{});
+        (t.descriptor->m_size + sizeof(std::uint64_t) - 1) / sizeof(std::uint64_t);
+    c->storage.assign(words, 0);
     channels_.push_back(std::move(c));
   }
 }
@@ -157,53 +198,67 @@ void RawTap::Attach(WaitSet& waitset, dds_attach_t token) {
 
 // Takes one sample of `c`: returns 1 when one was taken (whether or not it
 // carried data), 0 when the reader is empty, or a negative code.
+//
+// The bytes come from reading the sample's serialized form (readcdr), the
+// decoded sample from then taking the same sample typed, as every reader of
+// shoal takes: the one sample in the READ state is the one just read.
 std::int32_t RawTap::TakeOne(Channel& c, const Visitor& visit, std::int32_t& visited) {
+  constexpr std::uint32_t kAny = DDS_ANY_VIEW_STATE | DDS_ANY_INSTANCE_STATE;
   ddsi_serdata* sd = nullptr;
   dds_sample_info_t info{};
-  const dds_return_t n = dds_takecdr(c.reader.handle(), &sd, 1, &info, 0);
+  const dds_return_t n =
+      dds_readcdr(c.reader.handle(), &sd, 1, &info, DDS_NOT_READ_SAMPLE_STATE | kAny);
   if (n <= 0) return n;
-  if (!info.valid_data) {
-    // A key-only notice (disposed, or its writers gone; the instance may be
-    // gone with it). Every keyed shoal type has the key drone_id alone, its
-    // first field: the serialized key is the 4-byte encapsulation header
-    // (odd second byte: little endian) and that int32.
-    std::array<unsigned char, 12> key{};
-    const std::uint32_t key_size = ddsi_serdata_size(sd);
-    const bool keyed = c.topic->drone_offset >= 0 && key_size >= 8 && key_size <= key.size();
-    if (keyed) ddsi_serdata_to_ser(sd, 0, key_size, key.data());
-    ddsi_serdata_unref(sd);
-    if (!keyed) return 1;
-    const bool little = (key[1] & 1) != 0;
-    // XCDR2 of an appendable type: a DHEADER (the key's length, 4) first.
-    const std::size_t at = key_size == 12 ? 8 : 4;
-    const std::uint32_t u = little ? (key[at] | key[at + 1] << 8 | key[at + 2] << 16 |
-                                      static_cast<std::uint32_t>(key[at + 3]) << 24)
-                                   : (key[at + 3] | key[at + 2] << 8 | key[at + 1] << 16 |
-                                      static_cast<std::uint32_t>(key[at]) << 24);
-    spdlog::debug("tap: {} notice for drone {} (key {} bytes, state {})", c.topic->info->name, u,
-                  key_size, static_cast<int>(info.instance_state));
-    TapSample s{c.topic, static_cast<std::int32_t>(u), 0, 0, {}, nullptr, info.source_timestamp};
-    s.valid = false;
-    s.instance_state = info.instance_state;
-    visit(s);
-    ++visited;
-    return 1;
-  }
   const std::uint32_t size = ddsi_serdata_size(sd);
   bytes_.resize(size);
   ddsi_serdata_to_ser(sd, 0, size, bytes_.data());
-  if (!ddsi_serdata_to_sample(sd, c.sample(), nullptr, nullptr)) {
-    ++undecodable_;
+  ddsi_serdata_unref(sd);
+  // Removes the read sample, into the typed storage when it is to be decoded.
+  void* typed = c.sample();
+  dds_sample_info_t taken{};
+  const bool decode = info.valid_data && c.topic->decode;
+  dds_return_t t = 0;
+  if (decode) {
+    t = dds_take_mask(c.reader.handle(), &typed, &taken, 1, 1, DDS_READ_SAMPLE_STATE | kAny);
   } else {
+    ddsi_serdata* gone = nullptr;
+    t = dds_takecdr(c.reader.handle(), &gone, 1, &taken, DDS_READ_SAMPLE_STATE | kAny);
+    if (t > 0) ddsi_serdata_unref(gone);
+  }
+  if (t < 0) return t;
+  if (!info.valid_data) {
+    if (c.topic->drone_offset < 0) return 1;
+    if (const auto id = KeyDroneId(bytes_)) {
+      TapSample s{c.topic, *id, 0, 0, {}, nullptr, info.source_timestamp};
+      s.valid = false;
+      s.instance_state = info.instance_state;
+      visit(s);
+      ++visited;
+    }
+    return 1;
+  }
+  TapSample s{c.topic, -1, 0, 0, bytes_, nullptr, info.source_timestamp};
+  if (!decode) {
+    // Only the head is wanted of these: read from the bytes (cdr_peek.hpp).
+    const auto h = PeekDroneHead(bytes_);
+    if (!h) {
+      ++undecodable_;
+      return 1;
+    }
+    s.drone_id = h->drone_id, s.run_id = h->run_id, s.stamp_ns = h->stamp_ns;
+  } else {
+    if (t != 1 || !taken.valid_data || taken.source_timestamp != info.source_timestamp) {
+      ++undecodable_;  // not the sample read: never expected
+      return 1;
+    }
     const auto* base = static_cast<const unsigned char*>(c.sample());
-    TapSample s{c.topic, -1, 0, 0, bytes_, c.sample(), info.source_timestamp};
+    s.typed = c.sample();
     if (c.topic->drone_offset >= 0) std::memcpy(&s.drone_id, base + c.topic->drone_offset, 4);
     if (c.topic->stamp_offset >= 0) std::memcpy(&s.stamp_ns, base + c.topic->stamp_offset, 8);
     std::memcpy(&s.run_id, base + c.topic->run_offset, 8);
-    visit(s);
-    ++visited;
   }
-  ddsi_serdata_unref(sd);
+  visit(s);
+  ++visited;
   return 1;
 }
 

@@ -45,6 +45,9 @@ struct TapTopic {
   std::ptrdiff_t stamp_offset;  ///< offsetof(T, stamp_ns), or -1 when T has none
   std::ptrdiff_t drone_offset;  ///< offsetof(T, drone_id), or -1 when T has none
   std::ptrdiff_t run_offset;    ///< offsetof(T, run_id) (every shoal type has one)
+  /// Whether samples are decoded (TapSample::typed); the per-step @final
+  /// types that only get recorded have their head read from the bytes.
+  bool decode = true;
 };
 
 /// Every shoal topic, in the order of kTopics.
@@ -70,7 +73,8 @@ class RawTap {
   /// How the tap's readers ask for data.
   enum class Delivery {
     kReliable,    ///< recording: reliable, the Recording profile's depth for every topic
-    kBestEffort,  ///< live viewing: best effort, a stuck observer never holds a writer up
+    kBestEffort,  ///< live viewing: the per-step streams best effort (a stuck observer holds no
+                  ///< writer up)
   };
   /// Creates the topics (with the profile settings of `options`, like every
   /// other process), the subscribers and one reader per topic. Throws Error.

@@ -90,9 +90,14 @@ void RunObserver::Loop() {
 
 void RunObserver::Visit(const dds::TapSample& s) {
   if (!s.valid) {
-    // A drone's status writer gone: the drone is lost (its liveliness lease).
-    if (model_ && Is(s, dds::kDroneStatusTopic) && s.instance_state == DDS_IST_NOT_ALIVE_NO_WRITERS)
+    spdlog::debug("observer: {} notice for drone {} (instance state {})", s.topic->info->name,
+                  s.drone_id, static_cast<int>(s.instance_state));
+    // A drone's status writer gone: the drone is lost (its liveliness lease;
+    // Cyclone disposes the instance, or leaves it without writers).
+    if (model_ && Is(s, dds::kDroneStatusTopic) && s.instance_state != DDS_IST_ALIVE) {
+      spdlog::info("observer: drone {}: its status writer is gone (lost)", s.drone_id);
       model_->OnDroneGone(s.drone_id, view_sink_);
+    }
     return;
   }
   if (Is(s, dds::kRunControlTopic) && !opt_.run_id) OnRunControl(s);

@@ -6,6 +6,7 @@
 shoal_unit_test(dds_test SOURCES dds_test.cpp LIBS shoal_dds)
 shoal_unit_test(rejects_test SOURCES rejects_test.cpp LIBS shoal_dds)
 shoal_unit_test(status_adapters_test SOURCES status_adapters_test.cpp LIBS shoal_dds)
+shoal_unit_test(raw_tap_test SOURCES raw_tap_test.cpp LIBS shoal_dds)
 
 # The 10,000-sample memory test again under valgrind: any leak (definite,
 # indirect or possible) or memory error fails. It runs on its own domain id

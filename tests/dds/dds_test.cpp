@@ -11,6 +11,7 @@
 //   169 adapters through DDS                   170 leak loop (199 under valgrind,
 //   171 reliability matching                       via SHOAL_DDS_LEAK_DOMAIN)
 //   172 sender partitions                      173 RecorderStatus round trip
+//   174-175 RawTap (raw_tap_test.cpp)
 // Domain 300 is used as an invalid id (Cyclone accepts 0..232).
 
 #include <signal.h>
