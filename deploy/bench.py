@@ -18,7 +18,10 @@ loopback, through the launcher):
      realtime again, every process authenticated, its access checked and its
      data encrypted (a keystore from deploy/keystore.py), against the plain
      runs above (skip with --no-security);
-  5. ddsperf again, so the floor is seen before and after;
+  5. the cost of watching: the paper mission in lockstep without run.mcap
+     (--no-mcap), with it (the default), and with it and a live shoal-view,
+     alternated --recording-rounds times (--only-recording runs just this);
+  6. ddsperf again, so the floor is seen before and after;
 and prints one table with CPU time and peak RSS per process and the ratios
 "lockstep step / ddsperf round trip" and "loop latency p99 / ddsperf one-way
 p99". Everything it ran stays in the output folder (bench.json, every run
@@ -118,6 +121,10 @@ def main(argv: list[str]) -> int:
     p.add_argument("--bin-dir", type=Path, default=paths.BIN_DIR)
     p.add_argument("--no-security", action="store_true",
                    help="skip the secure runs (the cost of DDS Security)")
+    p.add_argument("--recording-rounds", type=int, default=ROUNDS,
+                   help=f"alternations of the recording-cost runs (default {ROUNDS})")
+    p.add_argument("--only-recording", action="store_true",
+                   help="only the cost of run.mcap and of a live viewer (step 5)")
     a = p.parse_args(argv)
     try:
         sizes = [int(x) for x in a.sizes.split(",")]
@@ -127,6 +134,8 @@ def main(argv: list[str]) -> int:
         p.error(f"--sizes {a.sizes}: every size must be within 2-100")
     if not 5.0 <= a.realtime_s <= 3600.0:
         p.error(f"--realtime-s {a.realtime_s}: must be within 5-3600")
+    if not 1 <= a.recording_rounds <= 10:
+        p.error(f"--recording-rounds {a.recording_rounds}: must be within 1-10")
     if not 1 <= a.domain <= MAX_DOMAIN:
         p.error(f"--domain {a.domain}: must be within 1-{MAX_DOMAIN}")
     for tool in ("ddsperf",):
@@ -143,6 +152,15 @@ def main(argv: list[str]) -> int:
     def note(msg: str) -> None:
         print(f"shoal-bench: {msg}", file=sys.stderr, flush=True)
 
+    if a.only_recording:
+        try:
+            res["recording"] = recording(a, out, bin_dir, note)
+        except BenchError as e:
+            print(f"shoal-bench: {e}", file=sys.stderr)
+            return EXIT_ERROR
+        (out / "bench.json").write_text(json.dumps(res, indent=1) + "\n")
+        print(recording_table(res["recording"]))
+        return EXIT_OK
     try:
         note(f"ddsperf ping/pong, {PING_S} s")
         res["ddsperf_before"] = ddsperf(a.domain - 1, PING_S)
@@ -161,6 +179,7 @@ def main(argv: list[str]) -> int:
             res["realtime"].append({"case": f"grid {n}", "drones": n, **realtime_row(s)})
         if not a.no_security:
             res["security"] = security(a, out, bin_dir, res, sizes, note)
+        res["recording"] = recording(a, out, bin_dir, note)
         note(f"ddsperf ping/pong again, {PING_S} s")
         res["ddsperf_after"] = ddsperf(a.domain - 1, PING_S)
     except BenchError as e:
@@ -171,6 +190,45 @@ def main(argv: list[str]) -> int:
     print(table(res))
     note(f"everything in {out}")
     return EXIT_OK
+
+
+RECORDING_CASES = [("no run.mcap", ["--no-mcap"]), ("run.mcap", []),
+                   ("run.mcap + live shoal-view", ["--view", "127.0.0.1:0"])]
+ROUNDS = 3
+
+
+def recording(a, out: Path, bin_dir: Path, note) -> list[dict]:
+    """The paper mission in lockstep without run.mcap, with it, and with a
+    viewer too, alternated a.recording_rounds times: median wall time of each."""
+    walls: dict[str, list[float]] = {c: [] for c, _ in RECORDING_CASES}
+    sizes: dict[str, float] = {}
+    rounds = a.recording_rounds
+    for k in range(rounds):
+        for case, args in RECORDING_CASES:
+            note(f"recording cost, round {k + 1}/{rounds}: {case}")
+            folder = out / f"recording-{k}-{len(walls[case])}-{args[0][2:] if args else 'mcap'}"
+            s = launch(PAPER, folder, a.domain, bin_dir, *args)
+            if s["result"] != "ok":
+                raise BenchError(f"recording cost, {case}: {s['result']} ({s.get('reason')})")
+            walls[case].append(s["wall_time_s"])
+            mcap = folder / "run.mcap"
+            if mcap.exists():
+                sizes[case] = mcap.stat().st_size / 1e6
+            sizes.setdefault("csv", (folder / "telemetry.csv").stat().st_size / 1e6)
+    base = statistics.median(walls[RECORDING_CASES[0][0]])
+    return [{"case": c, "wall_s": walls[c], "median_s": statistics.median(walls[c]),
+             "ratio": statistics.median(walls[c]) / base, "mcap_mb": sizes.get(c),
+             "csv_mb": sizes["csv"]} for c, _ in RECORDING_CASES]
+
+
+def recording_table(rows: list[dict]) -> str:
+    lines = ["| paper mission, lockstep | wall s (each round) | median s | / no run.mcap | "
+             "run.mcap MB (telemetry.csv MB) |", "|---|---|---|---|---|"]
+    for r in rows:
+        each = ", ".join(f"{w:.2f}" for w in r["wall_s"])
+        size = "-" if r["mcap_mb"] is None else f"{r['mcap_mb']:.1f} ({r['csv_mb']:.1f})"
+        lines.append(f"| {r['case']} | {each} | {r['median_s']:.2f} | {r['ratio']:.2f} | {size} |")
+    return "\n".join(lines)
 
 
 def security(a, out: Path, bin_dir: Path, res: dict, sizes: list[int], note) -> list[dict]:
@@ -269,6 +327,8 @@ def table(res: dict) -> str:
             lines.append(f"| {r['case']} | {r['measure']} | {f(r['plain'])} | "
                          f"{f(r['secure'])} | {ratio} | {r['plant_cpu_s']:.2f} | "
                          f"{r['drone_rss_mb_max']:.1f} | {r['result']} |")
+    if res.get("recording"):
+        lines += ["", recording_table(res["recording"])]
     return "\n".join(lines)
 
 

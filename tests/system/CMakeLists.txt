@@ -110,7 +110,7 @@ shoal_system_test(NAME plant_interrupted DOMAIN 131
 shoal_system_test(NAME swarm_30 DOMAIN 132 TIMEOUT 300
                   TEST test_deploy.LargeSwarm.test_thirty_drones_in_lockstep_match_the_harness)
 # The benchmark command (domain and domain - 1 for ddsperf).
-shoal_system_test(NAME bench_smoke DOMAIN 134 TIMEOUT 300 SERIAL
+shoal_system_test(NAME bench_smoke DOMAIN 134 TIMEOUT 600 SERIAL
                   TEST test_bench.Bench.test_a_small_bench_prints_every_row)
 # DDS Security (test_security.py): a secure run, intruders, bad credentials.
 shoal_system_test(NAME secure_run DOMAIN 136 TIMEOUT 300
