@@ -160,8 +160,16 @@ void SupervisorNode::StartMcap() {
   record::ObserverOptions o;
   o.run_id = run_id_;
   o.scenario = &scenario_;
-  observer_ = std::make_unique<record::RunObserver>(
-      participant_, dds::QosOptions{opt_.liveliness_lease, dds::kRecorderReaderDepth}, o, *mcap_);
+  try {
+    observer_ = std::make_unique<record::RunObserver>(
+        participant_, dds::QosOptions{opt_.liveliness_lease, dds::kRecorderReaderDepth}, o,
+        *mcap_);
+  } catch (const dds::Error& e) {
+    // E.g. a keystore whose grant does not let the supervisor read every topic.
+    Event(fmt::format("run.mcap: not recorded: {}", e.what()));
+    mcap_.reset();
+    return;
+  }
   observer_->Start();
 }
 
