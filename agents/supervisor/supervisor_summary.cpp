@@ -162,8 +162,7 @@ void SupervisorNode::StartMcap() {
   o.scenario = &scenario_;
   try {
     observer_ = std::make_unique<record::RunObserver>(
-        participant_, dds::QosOptions{opt_.liveliness_lease, dds::kRecorderReaderDepth}, o,
-        *mcap_);
+        participant_, dds::QosOptions{opt_.liveliness_lease, dds::kRecorderReaderDepth}, o, *mcap_);
   } catch (const dds::Error& e) {
     // E.g. a keystore whose grant does not let the supervisor read every topic.
     Event(fmt::format("run.mcap: not recorded: {}", e.what()));

@@ -33,7 +33,7 @@ std::string ChannelTopic(const dds::TapTopic& topic, std::int32_t drone_id) {
 
 RunObserver::RunObserver(const dds::Participant& participant, const dds::QosOptions& qos,
                          ObserverOptions options, ObserverSink& sink)
-    : opt_(std::move(options)),
+    : opt_(options),
       sink_(sink),
       tap_(participant, qos, opt_.delivery),
       waitset_(participant),
