@@ -8,6 +8,7 @@
 import { readFileSync, statSync } from "node:fs";
 import { join } from "node:path";
 import { openMcap, decoders } from "./mcap_file.mjs";
+import { problem, foxgloveSchema } from "./foxglove_schema.mjs";
 
 const dir = process.argv[2];
 if (!dir) {
@@ -64,7 +65,13 @@ check(total === Number(stats.messageCount), "per-channel counts do not add up to
 const truth = new Map(), tel = new Map();
 const gtId = topics.get("/shoal/GroundTruth");
 const telIds = new Map(ids.map((id) => [topics.get(`/shoal/drone/${id}/DroneTelemetry`), id]));
-let frames = 0;
+let frames = 0, foxgloveChecked = 0;
+const foxglove = new Map();
+for (const [id, ch] of reader.channelsById) {
+  const sc = reader.schemasById.get(ch.schemaId);
+  if (sc?.name.startsWith("foxglove.")) foxglove.set(id, { schema: foxgloveSchema(sc.name), topic: ch.topic });
+}
+check(foxglove.size === 3, `${foxglove.size} channels of Foxglove types, not 3 (scene, tf, events)`);
 for await (const m of reader.readMessages()) {
   if (m.channelId === gtId) {
     const g = decode.get(gtId)(m.data);
@@ -73,6 +80,12 @@ for await (const m of reader.readMessages()) {
   } else if (telIds.has(m.channelId)) {
     const t = decode.get(m.channelId)(m.data);
     tel.set(`${t.step}/${t.drone_id}`, t);
+  } else if (foxglove.has(m.channelId)) {
+    // Foxglove's own types: each message against @foxglove/schemas.
+    const { schema, topic } = foxglove.get(m.channelId);
+    const p = problem(decode.get(m.channelId)(m.data), schema);
+    check(p === null, `${topic}: not a ${schema.title}: ${p}`);
+    ++foxgloveChecked;
   } else if (m.channelId === topics.get("/shoal/view/frame")) {
     const f = decode.get(m.channelId)(m.data);
     check(Array.isArray(f.drones) && typeof f.step === "number", "a view frame without drones or step");
@@ -100,6 +113,7 @@ for (const r of rows) {
   ++compared;
 }
 check(frames >= Math.floor(steps / 10), `${frames} view frames for ${steps} steps`);
+check(foxgloveChecked >= 2 * frames, `${foxgloveChecked} Foxglove messages checked for ${frames} frames`);
 
 const names = reader.attachmentIndexes.map((a) => a.name);
 for (const a of ["summary.json", "scene.json", "scenario.yaml"])
@@ -111,5 +125,5 @@ const mcapBytes = statSync(join(dir, "run.mcap")).size, csvBytes = statSync(join
 check(mcapBytes < csvBytes, `run.mcap (${mcapBytes} B) is not smaller than telemetry.csv (${csvBytes} B)`);
 await close();
 console.log(JSON.stringify({ steps, drones: ids.length, messages: Number(stats.messageCount),
-                             rows_compared: compared, view_frames: frames, mcap_bytes: mcapBytes,
+                             rows_compared: compared, view_frames: frames, foxglove_messages: foxgloveChecked, mcap_bytes: mcapBytes,
                              csv_bytes: csvBytes, chunks: reader.chunkIndexes.length }));
