@@ -1,3 +1,5 @@
 add_subdirectory(drone)
 add_subdirectory(supervisor)
-add_subdirectory(view)
+if(SHOAL_BUILD_VIEW)
+  add_subdirectory(view)
+endif()
