@@ -393,9 +393,14 @@ int SupervisorNode::Record() {
         plant_.error = true;  // plant_.detail says why
       }
     }
-    if (plant_.error || plant_.interrupted || !metrics_.divergence().empty()) break;
+    if (plant_.interrupted) {
+      // The drones' telemetry of the plant's last steps is still on its way.
+      if (recorder_->any_truth()) Drain(recorder_->last_truth_step());
+      break;
+    }
+    if (plant_.error || !metrics_.divergence().empty()) break;
     if (plant_.done) {
-      Drain();
+      Drain(plant_.status->step > 0 ? plant_.status->step - 1 : 0);
       break;
     }
     if (static_cast<double>(WallNs() - heard) * 1e-9 > opt_.stall_timeout_s) {
@@ -420,10 +425,9 @@ int SupervisorNode::Record() {
   return Finish(0, "completed");
 }
 
-void SupervisorNode::Drain() {
-  // Everything the plant wrote is on its way: drain until the last step is
+void SupervisorNode::Drain(std::uint64_t last) {
+  // Everything the plant wrote is on its way: drain until step `last` is
   // complete or a short grace period passed.
-  const std::uint64_t last = plant_.status->step > 0 ? plant_.status->step - 1 : 0;
   const auto grace = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   std::array<dds_attach_t, 8> fired{};
   while (recorder_->next_step() <= last && std::chrono::steady_clock::now() < grace && !stop_) {

@@ -103,8 +103,9 @@ class SupervisorNode {
   void Progress(bool final_line);
   /// The loop of a started run; returns how it ended.
   int Record();
-  /// Drains what the plant wrote before DONE (a short grace period).
-  void Drain();
+  /// Drains the truth and telemetry of the steps up to `last` still on
+  /// their way when the plant ends (DONE or interrupted; a short grace).
+  void Drain(std::uint64_t last);
   /// The drones react to a lost plant within the same lease: waits (at most
   /// one second) for their failsafe states before the run ends.
   void AwaitFailsafes();
