@@ -5,7 +5,10 @@
      discovery, and the same buffers and NACK delay as the single-machine
      configuration. Where multicast does not cross the network, the launcher's
      unicast discovery (option "discovery", value "unicast") writes a peer
-     list instead. (No double hyphen in here: XML does not allow it in a
+     list instead. Data goes by unicast: every participant of a domain joins
+     the same multicast group, so a multicast sample reaches every vehicle of
+     the swarm, though each topic has one or a few readers (a drone, its
+     neighbours, the supervisor). (No double hyphen in here: XML does not allow it in a
      comment.) -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain id="any">
@@ -13,6 +16,7 @@
       <Interfaces>
         <NetworkInterface autodetermine="true"/>
       </Interfaces>
+      <AllowMulticast>spdp</AllowMulticast>
     </General>
     <Internal>
       <SocketReceiveBufferSize max="4MiB"/>
