@@ -8,7 +8,7 @@ namespace {
 constexpr std::string_view kSceneSchema = R"({"title":"shoal.ViewScene","type":"object",
 "description":"The run's static scene, NED metres: obstacles (centre, radius, drift), passage walls, the reference path, the drones' ids.",
 "required":["run_id","scenario","dt","steps","d_in","leader","drones","obstacles","walls","path","bounds"],
-"properties":{"run_id":{"type":"integer"},"scenario":{"type":"string"},"dt":{"type":"number"},
+"properties":{"run_id":{"type":"string"},"scenario":{"type":"string"},"dt":{"type":"number"},
 "steps":{"type":"integer"},"d_in":{"type":"number"},"leader":{"type":"integer"},
 "drones":{"type":"array","items":{"type":"integer"}},"obstacles":{"type":"array"},
 "walls":{"type":"array"},"path":{"type":"array"},"bounds":{"type":"object"}}})";
@@ -16,7 +16,7 @@ constexpr std::string_view kSceneSchema = R"({"title":"shoal.ViewScene","type":"
 constexpr std::string_view kFrameSchema = R"({"title":"shoal.ViewFrame","type":"object",
 "description":"The swarm at one step, NED metres and radians: each drone's pose, desired slot and mode, the near pairs.",
 "required":["run_id","t","step","steps","state","drones","pairs","min_pair","obstacles","misses","lost"],
-"properties":{"run_id":{"type":"integer"},"t":{"type":"number"},"step":{"type":"integer"},
+"properties":{"run_id":{"type":"string"},"t":{"type":"number"},"step":{"type":"integer"},
 "steps":{"type":"integer"},"state":{"type":"string"},
 "drones":{"type":"array","items":{"type":"object","required":["id","x","y","z","psi","u","slot","mode","leading"],
 "properties":{"id":{"type":"integer"},"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"},

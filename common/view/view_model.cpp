@@ -1,5 +1,7 @@
 #include "view/view_model.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -9,6 +11,9 @@
 #include "control/onboard_controller.hpp"
 
 namespace shoal::view {
+
+std::string RunIdText(std::uint64_t run_id) { return fmt::format("{:#x}", run_id); }
+
 namespace {
 
 using nlohmann::json;
@@ -57,7 +62,7 @@ std::string SceneText(const Scenario& s, std::uint64_t run_id) {
   }
   for (const VehicleSpec& v : s.vehicles) ids.push_back(v.id);
   if (!std::isfinite(xmin)) xmin = ymin = -10, xmax = ymax = 10;
-  return json{{"run_id", run_id},
+  return json{{"run_id", RunIdText(run_id)},
               {"scenario", s.name},
               {"dt", s.ControlPeriod()},
               {"steps", s.Steps()},
@@ -298,7 +303,7 @@ std::string ViewModel::FrameJson() const {
     obstacles.push_back({{"x", c.x()}, {"y", c.y()}, {"r", o.radius}});
   }
   return json{
-      {"run_id", run_id_},      {"t", t_s},          {"step", step_},  {"steps", scenario_.Steps()},
+      {"run_id", RunIdText(run_id_)}, {"t", t_s},          {"step", step_},  {"steps", scenario_.Steps()},
       {"state", run_state_},    {"drones", drones},  {"pairs", pairs}, {"min_pair", min_pair},
       {"obstacles", obstacles}, {"misses", misses_}, {"lost", lost_}}
       .dump();

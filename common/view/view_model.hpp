@@ -25,6 +25,10 @@
 
 namespace shoal::view {
 
+/// A run id as text, as summary.json writes it ("0x" and hex digits): JSON
+/// readers in JavaScript would round a 64-bit number.
+std::string RunIdText(std::uint64_t run_id);
+
 /// One vehicle's true state (from GroundTruth).
 struct VehiclePose {
   int id = 0;

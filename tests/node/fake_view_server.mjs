@@ -27,7 +27,7 @@ const DT = 0.01;  // [s] per step
 const D_IN = 0.5;  // [m]
 
 export const SCENE = {
-  run_id: 7, scenario: 'synthetic-circles', dt: DT, steps: 36000, d_in: D_IN,
+  run_id: '0x7', scenario: 'synthetic-circles', dt: DT, steps: 36000, d_in: D_IN,
   leader: 1, drones: [1, 2, 3, 4],
   obstacles: [{x: 0, y: 0, r: 1.5}, {x: 9, y: -9, r: 1}],
   walls: [{x0: -12, y0: -12, x1: -12, y1: 12}, {x0: 12, y0: -12, x1: 12, y1: 12}],

@@ -52,7 +52,7 @@ TEST_CASE("view scene: obstacles, passage walls, the reference path and the dron
   const Scenario s = Load("paper-complete");
   ViewModel vm(s, 7);
   const json scene = json::parse(vm.SceneJson());
-  CHECK(scene["run_id"] == 7);
+  CHECK(scene["run_id"] == "0x7");
   CHECK(scene["scenario"] == s.name);
   CHECK(scene["steps"] == s.Steps());
   CHECK(scene["leader"] == s.LeaderId());

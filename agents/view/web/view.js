@@ -108,6 +108,14 @@
   function optNum(obj, key, where, fallback) {
     return absent(obj[key]) ? fallback : num(obj, key, where);
   }
+  // The run's 64-bit id travels as text ("0x…"): a JavaScript number would round it.
+  function str(obj, key, where) {
+    need(typeof obj[key] === 'string', `${where}.${key} is not a string`);
+    return obj[key];
+  }
+  function optStr(obj, key, where, fallback) {
+    return absent(obj[key]) ? fallback : str(obj, key, where);
+  }
   function list(obj, key, where) {
     if (absent(obj[key])) return [];
     need(Array.isArray(obj[key]), `${where}.${key} is not an array`);
@@ -127,7 +135,7 @@
       ymin: num(b, 'ymin', 'scene.bounds'), ymax: num(b, 'ymax', 'scene.bounds'),
     };
     return {
-      run_id: num(s, 'run_id', 'scene'),
+      run_id: str(s, 'run_id', 'scene'),
       scenario: typeof s.scenario === 'string' ? s.scenario : '',
       steps: optNum(s, 'steps', 'scene', null),
       d_in: num(s, 'd_in', 'scene'),
@@ -176,7 +184,7 @@
     const f = record(json, 'frame');
     need(Array.isArray(f.drones), 'frame.drones is not an array');
     return {
-      run_id: optNum(f, 'run_id', 'frame', null),
+      run_id: optStr(f, 'run_id', 'frame', null),
       t: num(f, 't', 'frame'),
       step: num(f, 'step', 'frame'),
       steps: optNum(f, 'steps', 'frame', null),
