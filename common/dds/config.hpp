@@ -12,6 +12,6 @@ namespace shoal::dds {
 inline constexpr const char* kLoopbackConfig =
     "<CycloneDDS><Domain id=\"any\"><General><Interfaces>"
     "<NetworkInterface address=\"127.0.0.1\" multicast=\"true\"/>"
-    "</Interfaces></General></Domain></CycloneDDS>";
+    "</Interfaces><AllowMulticast>spdp</AllowMulticast></General></Domain></CycloneDDS>";
 
 }  // namespace shoal::dds

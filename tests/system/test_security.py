@@ -9,7 +9,7 @@ import sys
 import time
 from pathlib import Path
 
-from shoal_system import LAUNCHER, SCENARIOS, SOURCE, ShoalTestCase, summary
+from shoal_system import LAUNCHER, LONG_LEASE, SCENARIOS, SOURCE, ShoalTestCase, summary
 
 KEYSTORE = SOURCE / "deploy" / "keystore.py"
 ROGUE = Path(os.environ.get("SHOAL_ROGUE", ""))
@@ -152,7 +152,10 @@ class Secure(ShoalTestCase):
 
     def test_the_launcher_makes_a_keystore_for_the_scenario(self) -> None:
         run = self.out / "run"
-        r = self.launch(MISSION, run, "--secure", "--clock", "lockstep", timeout=240)
+        # The long lease: a supervisor that decrypts every topic to record it
+        # was once starved past the default 500 ms on a loaded machine.
+        r = self.launch(MISSION, run, "--secure", "--clock", "lockstep", *LONG_LEASE,
+                        timeout=240)
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn("with DDS Security", r.stderr)
         check = subprocess.run([sys.executable, str(KEYSTORE), "check", str(run / "keystore")],

@@ -90,14 +90,17 @@ class LiveView(ViewTestCase):
         """A realtime run watched by a Foxglove WebSocket client that decodes
         100 GroundTruth messages with increasing stamps, beside a client that
         never reads: the run has no late command."""
-        scenario = self.short_mission("live", 12, clock="realtime")
+        scenario = self.short_mission("live", 8, clock="realtime")
         view, url = self.viewer("--domain", str(self.domain))
         run = self.out / "run"
         launcher = {}
-        # Half real time: 20 ms of wall clock per step, the margin of a busy
-        # machine (late commands here would not be the viewer's).
+        # A quarter of real time: 40 ms of wall clock per step, of which a
+        # command has the first 20 ms (the plant's window) — the margin of a
+        # machine that also runs a recording supervisor, the viewer, the
+        # clients and three drones on two cores (one command in 3600 came
+        # late at half real time, a 10 ms window).
         t = threading.Thread(target=lambda: launcher.update(
-            r=self.launch(scenario, run, "--rate", "0.5", timeout=240)))
+            r=self.launch(scenario, run, "--rate", "0.25", timeout=240)))
         t.start()
         out = self.node("ws_live.mjs", url.replace("http://", "ws://"), "--count", "100",
                         "--timeout-s", "120", timeout=180)
