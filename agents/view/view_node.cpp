@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 #include "listen_address.hpp"
 #include "page_files.hpp"
@@ -10,11 +11,38 @@
 
 namespace shoal::view {
 
+namespace {
+
+/// GET /api/clients: every connected client's queue, what it was sent and
+/// what it lost to a full queue (a client that reads too slowly).
+std::string ClientsJson(const std::vector<ClientStats>& clients) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const ClientStats& c : clients) {
+    out.push_back({{"id", c.id},
+                   {"remote", c.remote},
+                   {"subscriptions", c.subscriptions},
+                   {"queued_frames", c.queued_frames},
+                   {"queued_bytes", c.queued_bytes},
+                   {"sent", c.sent},
+                   {"dropped", c.dropped}});
+  }
+  return out.dump();
+}
+
+}  // namespace
+
 ViewNode::ViewNode(const ViewOptions& o) : opt_(o) {
   if (!o.replay.empty()) replay_ = std::make_unique<Replay>(o.replay, o.speed);
   server_ = std::make_unique<FoxgloveServer>(o.address, o.port, "shoal-view", PageFiles());
+  // Called on the server's I/O thread, where the client list is read directly.
+  server_->SetApiHandler(
+      [s = server_.get(), r = replay_.get()](std::string_view t) -> std::optional<std::string> {
+        const std::string_view path = t.substr(0, t.find('?'));
+        if (path == "/api/clients") return ClientsJson(s->clients());
+        if (r) return r->Api(t);
+        return std::nullopt;
+      });
   if (replay_) {
-    server_->SetApiHandler([r = replay_.get()](std::string_view t) { return r->Api(t); });
     replay_->Start(*server_);
   } else {
     participant_ = std::make_unique<dds::Participant>(o.domain, nullptr, "shoal-view",

@@ -302,10 +302,17 @@ std::string ViewModel::FrameJson() const {
     const Vector2d c = o.At(t_s);
     obstacles.push_back({{"x", c.x()}, {"y", c.y()}, {"r", o.radius}});
   }
-  return json{
-      {"run_id", RunIdText(run_id_)}, {"t", t_s},          {"step", step_},  {"steps", scenario_.Steps()},
-      {"state", run_state_},    {"drones", drones},  {"pairs", pairs}, {"min_pair", min_pair},
-      {"obstacles", obstacles}, {"misses", misses_}, {"lost", lost_}}
+  return json{{"run_id", RunIdText(run_id_)},
+              {"t", t_s},
+              {"step", step_},
+              {"steps", scenario_.Steps()},
+              {"state", run_state_},
+              {"drones", drones},
+              {"pairs", pairs},
+              {"min_pair", min_pair},
+              {"obstacles", obstacles},
+              {"misses", misses_},
+              {"lost", lost_}}
       .dump();
 }
 

@@ -52,15 +52,32 @@ class ViewTestCase(ShoalTestCase):
 
 class McapRecording(ViewTestCase):
     def test_run_mcap_read_by_foxglove_readers(self):
-        """A lockstep run with a viewer attached: run.mcap opens in @mcap/core
-        and decodes with Foxglove's omgidl CDR reader, one message per step
-        and drone, bit-equal to telemetry.csv; the flight is the harness's."""
-        scenario = self.short_mission("mission", 20)
+        """A lockstep run with a viewer attached, and to the viewer a Foxglove
+        client and one that never reads: the stuck client loses frames (the
+        server's own account) and the flight is the harness's. run.mcap opens
+        in @mcap/core and decodes with Foxglove's omgidl CDR reader, one
+        message per step and drone, bit-equal to telemetry.csv."""
+        scenario = self.short_mission("mission", 60)
         view, url = self.viewer("--domain", str(self.domain), *LONG_LEASE)
         run = self.out / "run"
-        r = self.launch(scenario, run, *LONG_LEASE, timeout=240)
+        clients = subprocess.Popen(
+            [NODE, str(NODE_DIR / "ws_live.mjs"), url.replace("http://", "ws://"), "--count", "100",
+             "--timeout-s", "200", "--stuck-s", "200"],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            r = self.launch(scenario, run, *LONG_LEASE, timeout=240)
+            out, err = clients.communicate(timeout=240)
+        finally:
+            clients.kill()
         self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(clients.returncode, 0, out + err)
         self.assertIsNone(view.poll(), "the viewer ended during the run")
+        stuck = json.loads(out.splitlines()[-1])["stuck"]
+        # Subscribed to every channel of the run (4 per drone and the rest),
+        # it was sent what its socket took, then its queue filled and dropped.
+        self.assertGreaterEqual(stuck["subscriptions"], 4 * 3, stuck)
+        self.assertGreater(stuck["dropped"], 0, stuck)
+        print(f"stuck client: {stuck}")
         self.harness(scenario, self.out / "harness")
         self.assert_same_flight(run, self.out / "harness")
         s = summary(run)
@@ -102,13 +119,16 @@ class LiveView(ViewTestCase):
         t = threading.Thread(target=lambda: launcher.update(
             r=self.launch(scenario, run, "--rate", "0.25", timeout=240)))
         t.start()
+        # The stuck client stays past the run's end (32 s of wall clock),
+        # unless its queue overflows first.
         out = self.node("ws_live.mjs", url.replace("http://", "ws://"), "--count", "100",
-                        "--timeout-s", "120", timeout=180)
+                        "--timeout-s", "120", "--stuck-s", "45", timeout=180)
         t.join()
         self.assertEqual(launcher["r"].returncode, 0, launcher["r"].stderr)
         got = json.loads(out.stdout.splitlines()[-1])
         self.assertEqual(got["messages"], 100)
         self.assertEqual(got["vehicles"], 3)
+        self.assertGreaterEqual(got["stuck"]["subscriptions"], 4 * 3, got["stuck"])
         s = summary(run)
         self.assertEqual(s.get("late_commands", 0), 0, s)
         self.assertEqual(s["misses"], 0)
