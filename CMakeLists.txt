@@ -11,8 +11,8 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(SHOAL_BUILD_TESTS "Build the Catch2 and multi-process tests" ON)
-# shoal-view (the live viewer) needs Boost.Beast; the container image, whose
-# services are the plant, the drones and the supervisor, builds without it.
+# shoal-view (the live viewer) needs Boost.Beast (Debian's libboost-dev,
+# header-only); OFF builds the other executables without Boost.
 option(SHOAL_BUILD_VIEW "Build shoal-view (needs Boost)" ON)
 option(SHOAL_WERROR "Treat warnings as errors" OFF)
 # The libFuzzer targets (deploy/fuzz.sh): clang, and every target compiled

@@ -7,14 +7,16 @@
 
 `generate` writes a self-contained folder: compose.yaml (one service for the
 plant, one for the supervisor, one per drone, each running its own
-executable), scenario.yaml (a copy: every container reads the same file at
+executable; with --view also one for shoal-view, published on the host),
+scenario.yaml (a copy: every container reads the same file at
 /etc/shoal/scenario.yaml), cyclonedds.xml (mounted into every container) and
 runs/ (mounted at /runs: the supervisor writes the run folder there). The
 file is plain docker-compose (version 3.8): `docker compose up` runs it where
 a Docker engine is, `podman-compose up` where podman is.
 
 `run` is what a user types after `generate`: it starts the services
-detached, waits for the supervisor to end, keeps every service's log in the
+detached (printing the viewer's URL when there is one), waits for the
+supervisor to end, keeps every service's log in the
 run folder (logs/<service>.log), reports a service that ended badly, brings
 the swarm down (containers and network removed, also after a failure or
 Ctrl-C) and draws the figures on the host. Exit status: the supervisor's (0
@@ -25,6 +27,7 @@ another service failed while the run was reported ok.
 from __future__ import annotations
 
 import argparse
+import ipaddress
 import os
 import re
 import shutil
@@ -48,6 +51,10 @@ IMAGE_UID = 10001
 KEYSTORE_IN_CONTAINER = "/etc/shoal/keystore"
 SCENARIO_IN_CONTAINER = "/etc/shoal/scenario.yaml"
 DDS_CONFIG_IN_CONTAINER = "/etc/shoal/cyclonedds.xml"
+# shoal-view in its container: every interface of the container's own
+# network, published on the host at the --view address.
+VIEW_PORT_IN_CONTAINER = 8765
+DEFAULT_VIEW = "127.0.0.1:8765"
 
 
 class ComposeError(Exception):
@@ -172,7 +179,8 @@ def flow(items: list[str]) -> str:
 def compose_text(project: str, ids: list[int], image: str, domain: int, run_name: str,
                  clock: str | None, rate: float, ready_timeout_s: float,
                  scenario_name: str, secure: bool = False,
-                 lease_ms: float | None = None) -> str:
+                 lease_ms: float | None = None,
+                 view: tuple[str, int] | None = None) -> str:
     common = ["--domain", str(domain)]
     if lease_ms is not None:
         common += ["--lease-ms", f"{lease_ms:g}"]
@@ -191,7 +199,7 @@ def compose_text(project: str, ids: list[int], image: str, domain: int, run_name
     ]
 
     def service(name: str, command: list[str], restart: str, extra_mounts=(),
-                depends: list[str] = ()) -> None:
+                depends: list[str] = (), ports: list[str] = ()) -> None:
         if secure:
             # The shared public files and this service's own identity only:
             # no container holds another process's key.
@@ -211,6 +219,8 @@ def compose_text(project: str, ids: list[int], image: str, domain: int, run_name
         lines.append(f"    stop_grace_period: {CONTAINER_STOP_GRACE_S}s")
         if depends:
             lines.append(f"    depends_on: {flow(list(depends))}")
+        if ports:
+            lines.append(f"    ports: {flow(list(ports))}")
         lines.append("")
 
     service("plant", ["shoal-plant", *common], "no")
@@ -226,6 +236,11 @@ def compose_text(project: str, ids: list[int], image: str, domain: int, run_name
         sup += ["--rate", f"{rate:g}"]
     service("supervisor", sup, "no", extra_mounts=["./runs:/runs"],
             depends=["plant", *[f"drone-{i}" for i in ids]])
+    if view:
+        # A read-only observer; it serves until the swarm comes down.
+        addr, port = view
+        service("view", ["shoal-view", *common, "--listen", f"0.0.0.0:{VIEW_PORT_IN_CONTAINER}"],
+                "no", ports=[f"{addr}:{port}:{VIEW_PORT_IN_CONTAINER}"])
     return "\n".join(lines)
 
 
@@ -261,6 +276,26 @@ def make_keystore(ks: Path, ids: list[int], domain: int) -> None:
                            f"{u.stderr.strip()}")
 
 
+def parse_view(text: str) -> tuple[str, int]:
+    """--view ADDR:PORT: where the host publishes the viewer (an IPv4
+    address of the host and a port 1-65535; the URL must be known, so not 0)."""
+    addr, sep, port = text.rpartition(":")
+    try:
+        ipaddress.IPv4Address(addr)
+    except ValueError:
+        raise ComposeError(f"--view {text}: expected ADDR:PORT with an IPv4 address, "
+                           f"e.g. {DEFAULT_VIEW}") from None
+    if not sep or not port.isdigit() or not 1 <= int(port) <= 65535:
+        raise ComposeError(f"--view {text}: the port must be within 1-65535")
+    return addr, int(port)
+
+
+def view_url(view: tuple[str, int]) -> str:
+    addr, port = view
+    host = "127.0.0.1" if addr == "0.0.0.0" else addr
+    return f"http://{host}:{port}/"
+
+
 def generate(a: argparse.Namespace) -> int:
     scenario = a.scenario.resolve()
     if not scenario.is_file():
@@ -272,6 +307,7 @@ def generate(a: argparse.Namespace) -> int:
     dds_config = (a.dds_config or paths.NETWORK_DDS_CONFIG).resolve()
     if not dds_config.is_file():
         raise ComposeError(f"--dds-config {a.dds_config}: no such file")
+    view = parse_view(a.view) if a.view else None
     ids = vehicle_ids(scenario, a.bin_dir.resolve())
     folder = a.folder.resolve()
     compose = folder / "compose.yaml"
@@ -289,13 +325,13 @@ def generate(a: argparse.Namespace) -> int:
     if a.secure:
         make_keystore(folder / "keystore", ids, a.domain)
     text = compose_text(project_name(folder), ids, a.image, a.domain, run_name, a.clock, a.rate,
-                        a.ready_timeout_s, scenario.stem, a.secure, a.lease_ms)
+                        a.ready_timeout_s, scenario.stem, a.secure, a.lease_ms, view)
     tmp = compose.with_suffix(".yaml.tmp")
     tmp.write_text(text)
     tmp.replace(compose)
     print(f"shoal-compose: {compose}: plant, {len(ids)} drones, supervisor "
-          f"(run folder runs/{run_name}){', DDS Security (keystore/)' if a.secure else ''}",
-          file=sys.stderr)
+          f"(run folder runs/{run_name}){', viewer at ' + view_url(view) if view else ''}"
+          f"{', DDS Security (keystore/)' if a.secure else ''}", file=sys.stderr)
     return EXIT_OK
 
 
@@ -310,6 +346,13 @@ def read_services(compose: Path) -> tuple[list[str], str]:
         raise ComposeError(f"{compose}: not a file made by compose.py generate "
                            f"(no supervisor service with --out /runs/...)")
     return services, m.group(1)
+
+
+def read_view(compose: Path) -> tuple[str, int] | None:
+    """The viewer's published address, from our own file (None: no viewer)."""
+    m = re.search(rf'^    ports: \["([0-9.]+):(\d+):{VIEW_PORT_IN_CONTAINER}"\]$',
+                  compose.read_text(), flags=re.M)
+    return (m.group(1), int(m.group(2))) if m else None
 
 
 def inspect_state(eng: str, container: str) -> tuple[str, int] | None:
@@ -338,6 +381,7 @@ def run(a: argparse.Namespace) -> int:
     if not compose.is_file():
         raise ComposeError(f"{compose}: no such file (make it with: compose.py generate)")
     services, run_name = read_services(compose)
+    view = read_view(compose) if "view" in services else None
     eng = engine()
     cmd = [*compose_cmd(eng), "-p", project_name(folder), "-f", str(compose)]
     project = project_name(folder)
@@ -381,6 +425,9 @@ def run(a: argparse.Namespace) -> int:
               file=sys.stderr, flush=True)
         run_checked([*cmd, "up", "-d"], "starting the swarm", capture_output=True,
                     start_new_session=True)
+        if view:
+            print(f"shoal-compose: shoal-view: {view_url(view)} (the run live in a browser; "
+                  f"Foxglove: ws://{view_url(view)[7:]})", file=sys.stderr, flush=True)
         sup = f"{project}-supervisor"
         if interrupted:  # during up: the supervisor may not have existed yet
             on_signal(interrupted[0], None)
@@ -403,7 +450,14 @@ def run(a: argparse.Namespace) -> int:
         # The others leave by themselves after STOP; a drone may still restart.
         deadline = time.monotonic() + EXIT_GRACE_S
         bad = []
-        pending = [s for s in services if s != "supervisor"]
+        # The viewer serves until the swarm comes down; only a viewer that
+        # already failed is reported.
+        pending = [s for s in services if s not in ("supervisor", "view")]
+        if view:
+            st = inspect_state(eng, f"{project}-view")
+            if st is not None and st[0] in ("exited", "stopped", "dead") \
+                    and st[1] not in CLEAN_EXITS:
+                bad.append(("view", st[1]))
         while pending and time.monotonic() < deadline:
             still = []
             for s in pending:
@@ -501,6 +555,9 @@ def main(argv: list[str]) -> int:
     pg.add_argument("--bin-dir", type=Path, default=paths.BIN_DIR,
                     help="a local build whose shoal-supervisor validates the scenario")
     pg.add_argument("--force", action="store_true", help="overwrite an existing compose.yaml")
+    pg.add_argument("--view", nargs="?", const=DEFAULT_VIEW, metavar="ADDR:PORT",
+                    help="also a shoal-view service, published on the host at ADDR:PORT "
+                         f"(default {DEFAULT_VIEW}): the run live in a browser and in Foxglove")
     pg.add_argument("--secure", action="store_true",
                     help="DDS Security: make keystore/ in the folder (deploy/keystore.py) and "
                          "mount into each service the CAs, the governance and its own identity")

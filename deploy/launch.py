@@ -50,7 +50,7 @@ import xml.parsers.expat
 from pathlib import Path
 
 import netns
-from shoal_deploy import children, keystore, paths, runs
+from shoal_deploy import children, dds_ports, keystore, paths, runs
 from shoal_deploy.children import Child
 from shoal_deploy.constants import (AUTO_DOMAINS, CLEAN_EXITS, EXIT_BAD_INPUT, EXIT_ERROR,
                                     EXIT_GRACE_S, EXIT_INTERRUPTED, EXIT_OK, MAX_DOMAIN,
@@ -247,8 +247,9 @@ def cyclone_config_problems(uri: str, domain: int, label: str,
         return problems
     if not network_here:
         return []
+    hints = [h for h in map(dds_ports.bind_failure_hint, other) if h]
     return [f"{label}: Cyclone DDS does not start with it: "
-            f"{'; '.join(other) or 'it gives no reason'}"]
+            f"{'; '.join(other) or 'it gives no reason'}" + "".join(f" ({h})" for h in hints)]
 
 
 def check_dds_config(uri: str, domain: int, network_here: bool = True) -> list[str]:

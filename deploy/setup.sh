@@ -44,14 +44,26 @@ for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "setup: all ${#packages[@]} packages already installed"
-  exit 0
-fi
-
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-echo "setup: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages already installed"
+else
+  echo "setup: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# DDS domains 102-214 have their fixed ports inside Linux's ephemeral port
+# range: keep the kernel from handing those out to other sockets, which would
+# stop a participant from starting on the domain (docs/dds-notes.md).
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+if ! python3 "$here/dds-ports.py" check >/dev/null; then
+  if [ -z "$SUDO" ] || command -v sudo >/dev/null; then
+    $SUDO python3 "$here/dds-ports.py" reserve --persist \
+      || echo "setup: warning: DDS ports not reserved; a run on domains 102-214 can fail to start (see above)" >&2
+  else
+    echo "setup: warning: DDS ports not reserved (needs root): run deploy/dds-ports.py reserve --persist as root" >&2
+  fi
+fi

@@ -8,6 +8,29 @@ if(NOT EXISTS ${SHOAL_PYTHON})
 endif()
 include(Catch)
 
+# DDS domain ids, shared out so that ctest -j runs tests side by side without
+# crosstalk: every test (or test executable) claims the ids it uses, and
+# configuring stops when two claims meet. shoal_claim_domains(<first> <count>
+# <owner>) claims first..first+count-1 (within 0-230, where DDS Security's
+# documents end).
+function(shoal_claim_domains first count owner)
+  math(EXPR last "${first} + ${count} - 1")
+  if(first LESS 0 OR count LESS 1 OR last GREATER 230)
+    message(FATAL_ERROR "${owner}: DDS domains ${first}-${last} are not within 0-230")
+  endif()
+  foreach(d RANGE ${first} ${last})
+    get_property(prev GLOBAL PROPERTY SHOAL_DOMAIN_${d})
+    if(prev)
+      message(FATAL_ERROR "DDS domain ${d}: claimed by ${prev} and by ${owner}")
+    endif()
+    set_property(GLOBAL PROPERTY SHOAL_DOMAIN_${d} "${owner}")
+  endforeach()
+endfunction()
+# The launcher picks one of these when no --domain is given
+# (AUTO_DOMAINS in deploy/shoal_deploy/constants.py), so a run started by
+# hand never meets a test's.
+shoal_claim_domains(1 99 "the launcher's automatic domains")
+
 # One Catch2 executable per library, mirroring common/<lib>.
 function(shoal_unit_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})

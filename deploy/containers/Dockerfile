@@ -1,6 +1,7 @@
-# shoal's container image: the three executables built from this source tree
+# shoal's container image: the four executables built from this source tree
 # on Debian 12, run as an unprivileged user. One image serves every service of
-# a swarm (plant, supervisor, drones); the compose file picks the command.
+# a swarm (plant, supervisor, drones, and the viewer of compose.py generate
+# --view); the compose file picks the command.
 #
 #   podman build -f deploy/containers/Dockerfile \
 #       --build-arg BASE_IMAGE=shoal-debian:bookworm -t shoal:latest .
@@ -16,7 +17,7 @@ RUN apt-get update -qq \
       build-essential cmake pkg-config \
       libeigen3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev \
       nlohmann-json3-dev cyclonedds-dev cyclonedds-tools libssl-dev \
-      libzstd-dev zlib1g-dev \
+      libzstd-dev zlib1g-dev libboost-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY CMakeLists.txt ./
@@ -24,10 +25,11 @@ COPY idl idl
 COPY common common
 COPY plant plant
 COPY agents agents
-RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHOAL_BUILD_TESTS=OFF \
-      -DSHOAL_BUILD_VIEW=OFF >/dev/null \
- && cmake --build build -j"$(nproc)" --target shoal-plant shoal-drone shoal-supervisor \
- && strip --strip-debug build/bin/shoal-plant build/bin/shoal-drone build/bin/shoal-supervisor
+RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHOAL_BUILD_TESTS=OFF >/dev/null \
+ && cmake --build build -j"$(nproc)" \
+      --target shoal-plant shoal-drone shoal-supervisor shoal-view \
+ && strip --strip-debug build/bin/shoal-plant build/bin/shoal-drone build/bin/shoal-supervisor \
+      build/bin/shoal-view
 
 FROM ${BASE_IMAGE}
 RUN apt-get update -qq \
@@ -38,7 +40,7 @@ ARG SHOAL_UID=10001
 RUN useradd --uid "${SHOAL_UID}" --user-group --no-create-home --home-dir /runs shoal \
  && install -d -o shoal -g shoal /runs
 COPY --from=build /src/build/bin/shoal-plant /src/build/bin/shoal-drone \
-     /src/build/bin/shoal-supervisor /usr/local/bin/
+     /src/build/bin/shoal-supervisor /src/build/bin/shoal-view /usr/local/bin/
 COPY deploy/scenarios /usr/local/share/shoal/scenarios
 COPY deploy/cyclonedds-network.xml /etc/shoal/cyclonedds.xml
 ENV CYCLONEDDS_URI=file:///etc/shoal/cyclonedds.xml

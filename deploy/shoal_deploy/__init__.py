@@ -3,6 +3,8 @@
   paths      the repository's folders and files: build, scenarios, scripts,
              DDS configurations, run folders
   constants  exit statuses, grace periods, DDS domain ranges
+  dds_ports  the fixed RTPS ports of each domain against the kernel's
+             ephemeral range (deploy/dds-ports.py reserves them)
   children   child processes: started so that none outlives its parent,
              watched, stopped in steps (signal, grace, SIGKILL)
   keystore   the DDS Security keystore of a run (made by deploy/keystore.py)

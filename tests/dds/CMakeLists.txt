@@ -3,6 +3,7 @@
 # DDS domain ids 150-199 belong to tests/dds: every test case uses its own id
 # (listed at the top of dds_test.cpp), so ctest -j can run them at once, and
 # other test folders must not use this range.
+shoal_claim_domains(150 50 "tests/dds (the ids listed in dds_test.cpp)")
 shoal_unit_test(dds_test SOURCES dds_test.cpp LIBS shoal_dds)
 shoal_unit_test(rejects_test SOURCES rejects_test.cpp LIBS shoal_dds)
 shoal_unit_test(status_adapters_test SOURCES status_adapters_test.cpp LIBS shoal_dds)

@@ -2,7 +2,8 @@
 # processes over real Cyclone DDS (loopback), driven by python3 unittest.
 # Each test gets a DDS domain of its own (100-149, then 200-229; Cyclone takes
 # ids up to 232) so ctest -j runs them side by side without crosstalk; the
-# launcher picks from 1-99 and the DDS unit tests use 150-199.
+# launcher picks from 1-99 and the DDS unit tests use 150-199. Every claim is
+# checked against the others (shoal_claim_domains, tests/CMakeLists.txt).
 
 # Lists the endpoints of the shoal processes from DDS discovery alone.
 add_executable(discovery_probe discovery_probe.cpp)
@@ -14,13 +15,19 @@ add_executable(rogue rogue.cpp)
 target_link_libraries(rogue PRIVATE shoal_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
 shoal_target_defaults(rogue)
 
-# shoal_system_test(NAME <ctest name> DOMAIN <id> TEST <module.Class.method>
-#                   [TIMEOUT s] [SERIAL])
+# shoal_system_test(NAME <ctest name> DOMAIN <id> [DOMAINS <count>]
+#                   TEST <module.Class.method> [TIMEOUT s] [SERIAL])
+# The test uses domains DOMAIN..DOMAIN+count-1 (count 1 unless given: a sweep
+# with --jobs 2 takes two).
 function(shoal_system_test)
-  cmake_parse_arguments(ARG "SERIAL" "NAME;DOMAIN;TEST;TIMEOUT" "" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "NAME;DOMAIN;DOMAINS;TEST;TIMEOUT" "" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 180)
   endif()
+  if(NOT ARG_DOMAINS)
+    set(ARG_DOMAINS 1)
+  endif()
+  shoal_claim_domains(${ARG_DOMAIN} ${ARG_DOMAINS} system:${ARG_NAME})
   add_test(NAME system:${ARG_NAME}
            COMMAND ${SHOAL_PYTHON} -m unittest -v ${ARG_TEST}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
@@ -52,9 +59,9 @@ shoal_system_test(NAME two_runs_one_domain DOMAIN 110
                   TEST test_faults.Faults.test_two_runs_on_one_domain_do_not_mix)
 # The sweep's workers use domains base and base + 1.
 # A sweep with --jobs 2 runs on its domain and the next one (112-113, 114-115).
-shoal_system_test(NAME sweep_small DOMAIN 112 TIMEOUT 600
+shoal_system_test(NAME sweep_small DOMAIN 112 DOMAINS 2 TIMEOUT 600
                   TEST test_sweep.Sweep.test_a_small_sweep_degrades_with_the_link_and_prediction_helps)
-shoal_system_test(NAME sweep_resume DOMAIN 114 TIMEOUT 600
+shoal_system_test(NAME sweep_resume DOMAIN 114 DOMAINS 2 TIMEOUT 600
                   TEST test_sweep.Sweep.test_an_interrupted_sweep_continues_where_it_stopped)
 shoal_system_test(NAME sweep_retry DOMAIN 135 TIMEOUT 300
                   TEST test_sweep.Sweep.test_a_point_the_machine_fails_is_run_again_then_left_unrecorded)
@@ -72,7 +79,7 @@ shoal_system_test(NAME respawn_bounded DOMAIN 118 TIMEOUT 300 SERIAL
 shoal_system_test(NAME container_image DOMAIN 119 TIMEOUT 1800
                   TEST test_compose.ContainerImage.test_image_builds)
 set_tests_properties(system:container_image PROPERTIES FIXTURES_SETUP container_image)
-shoal_system_test(NAME compose_files DOMAIN 119
+shoal_system_test(NAME compose_files DOMAIN 216
                   TEST test_compose.ComposeFiles)
 shoal_system_test(NAME compose_swarm_3 DOMAIN 120 TIMEOUT 600
                   TEST test_compose.ComposeSwarm.test_three_drone_swarm_flies_like_the_local_run)
@@ -82,9 +89,13 @@ shoal_system_test(NAME compose_restart DOMAIN 122 TIMEOUT 600 SERIAL
                   TEST test_compose.ComposeSwarm.test_a_crashed_drone_container_restarts_and_rejoins)
 shoal_system_test(NAME compose_swarm_secure DOMAIN 141 TIMEOUT 600
                   TEST test_compose.ComposeSwarm.test_a_secure_swarm_flies_like_the_plain_one)
+# A viewer container, watched from the host by a Foxglove client (tests/node).
+shoal_system_test(NAME compose_view DOMAIN 218 TIMEOUT 600 SERIAL
+                  TEST test_compose.ComposeSwarm.test_a_swarm_with_a_viewer_is_watched_from_the_host)
 set_tests_properties(system:compose_swarm_3 system:compose_swarm_10 system:compose_restart
                      system:compose_swarm_secure
                      PROPERTIES FIXTURES_REQUIRED container_image)
+set_tests_properties(system:compose_view PROPERTIES FIXTURES_REQUIRED "container_image;node_modules")
 
 # Emulated hosts (network namespaces, root): a tag of their own per test.
 shoal_system_test(NAME netns_multicast DOMAIN 123
@@ -162,7 +173,7 @@ shoal_system_test(NAME recorder_still DOMAIN 204 SERIAL
 # Safety (test_safety.py): avoidance across the graph, d_in, the yaw loop.
 shoal_system_test(NAME crossing_across_graph DOMAIN 205 TIMEOUT 300
                   TEST test_safety.Safety.test_crossing_drones_outside_the_graph_keep_clear_or_the_run_fails)
-shoal_system_test(NAME sweep_own_state DOMAIN 207 TIMEOUT 600
+shoal_system_test(NAME sweep_own_state DOMAIN 214 DOMAINS 2 TIMEOUT 600
                   TEST test_sweep.Sweep.test_an_own_state_sweep_maps_the_boundary_with_and_without_compensation)
 shoal_system_test(NAME own_state_delay DOMAIN 206 TIMEOUT 300
                   TEST test_safety.Safety.test_own_state_delay_unstable_yaw_is_caught_and_compensated)
@@ -184,3 +195,8 @@ shoal_system_test(NAME view_bad_input DOMAIN 213 TIMEOUT 300
 # these fail naming node.
 set_tests_properties(system:view_mcap system:view_live_foxglove system:view_live_page
                      system:view_replay PROPERTIES FIXTURES_REQUIRED node_modules)
+
+# A domain's fixed ports against the kernel's ephemeral ones (deploy/dds-ports.py),
+# in a network namespace of its own (root).
+shoal_system_test(NAME dds_fixed_ports DOMAIN 217
+                  TEST test_dds_ports.FixedPorts)

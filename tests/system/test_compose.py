@@ -6,20 +6,25 @@ containers the swarm tests are skipped, saying why."""
 from __future__ import annotations
 
 import filecmp
+import json
 import os
 import shutil
 import subprocess
 import sys
 import time
 import unittest
+import urllib.request
 from pathlib import Path
 
 import yaml
 
-from shoal_system import LONG_LEASE, SCENARIOS, SOURCE, ShoalTestCase, summary
+from shoal_system import (LONG_LEASE, SCENARIOS, SOURCE, ShoalTestCase, scenario_variant,
+                          summary)
 
 COMPOSE = SOURCE / "deploy" / "compose.py"
 IMAGE = "shoal:latest"
+NODE = shutil.which("node") or "node"
+WS_LIVE = SOURCE / "tests" / "node" / "ws_live.mjs"
 ENV = dict(os.environ, CONTAINERS_CONF=str(SOURCE / "deploy" / "containers" / "containers.conf"))
 # Outcomes that depend on the flight alone, not on the processes' timing.
 OUTCOMES = ("converged_time_s", "collisions", "min_pair_distance_m", "min_obstacle_distance_m",
@@ -60,9 +65,9 @@ class ContainerImage(unittest.TestCase):
         r = compose("image", "--quiet", timeout=1700)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         self.assertEqual(podman("image", "exists", IMAGE).returncode, 0)
-        # Runs as the unprivileged user, with the three executables.
+        # Runs as the unprivileged user, with the four executables.
         r = podman("run", "--rm", IMAGE, "sh", "-c",
-                   "id -u; for b in shoal-plant shoal-drone shoal-supervisor; do "
+                   "id -u; for b in shoal-plant shoal-drone shoal-supervisor shoal-view; do "
                    "$b --help >/dev/null || echo broken $b; done")
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertEqual(r.stdout.split(), ["10001"])
@@ -97,14 +102,24 @@ class ComposeFiles(ShoalTestCase):
     def test_a_secure_compose_file_gives_each_service_only_its_own_key(self) -> None:
         folder = self.out / "secure"
         r = compose("generate", SCENARIOS / "paper-formation.yaml", folder, "--secure",
-                    "--bin-dir", self.bin)
+                    "--view", "127.0.0.1:9765", "--bin-dir", self.bin)
         self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("viewer at http://127.0.0.1:9765/", r.stderr)
         v = subprocess.run(["docker-compose", "-f", str(folder / "compose.yaml"), "config"],
                            capture_output=True, text=True, check=False)
         self.assertEqual(v.returncode, 0, v.stderr)
         cfg = yaml.safe_load(v.stdout)["services"]
-        names = ["plant", "supervisor", "drone-1", "drone-2", "drone-3"]
+        names = ["plant", "supervisor", "drone-1", "drone-2", "drone-3", "view"]
         self.assertEqual(sorted(cfg), sorted(names))
+        # The viewer: shoal-view on the container's network, published on
+        # the host at the address asked for, and nothing else published.
+        self.assertEqual(cfg["view"]["command"][0], "shoal-view")
+        self.assertIn("0.0.0.0:8765", cfg["view"]["command"])
+        ports = cfg["view"]["ports"][0]
+        published = ports if isinstance(ports, str) else \
+            f"{ports['host_ip']}:{ports['published']}:{ports['target']}"
+        self.assertEqual(published, "127.0.0.1:9765:8765")
+        self.assertEqual([n for n, svc in cfg.items() if svc.get("ports")], ["view"])
         for name, svc in cfg.items():
             self.assertIn("/etc/shoal/keystore", svc["command"])
             mounts = " ".join(str(m) for m in svc["volumes"])
@@ -142,6 +157,15 @@ class ComposeFiles(ShoalTestCase):
         r = compose("run", self.out / "nothing-here")
         self.assertEqual(r.returncode, 1)
         self.assertIn("no such file", r.stderr)
+        for view, why in (("localhost:8765", "IPv4 address"), ("127.0.0.1:0", "1-65535"),
+                          ("127.0.0.1:70000", "1-65535"), ("127.0.0.1", "IPv4 address"),
+                          ("10.0.0.1:x", "1-65535")):
+            r = compose("generate", SCENARIOS / "paper-formation.yaml", self.out / "e",
+                        "--view", view, "--bin-dir", self.bin)
+            self.assertEqual(r.returncode, 1, view)
+            self.assertIn(f"--view {view}: ", r.stderr)
+            self.assertIn(why, r.stderr)
+            self.assertFalse((self.out / "e" / "compose.yaml").exists())
 
 
 class ComposeSwarm(ShoalTestCase):
@@ -257,6 +281,47 @@ class ComposeSwarm(ShoalTestCase):
         self.assertIn("drone 2: DISARMED (joined the run in progress, disarmed)", events)
         self.assertIn("drone 2: RUNNING (armed by the supervisor)", events)
         self.assertIn("in progress, joining disarmed", (run / "logs" / "drone-2.log").read_text())
+        self.assertEqual(self.left_behind(project), [])
+
+    def test_a_swarm_with_a_viewer_is_watched_from_the_host(self) -> None:
+        """compose --view: a Foxglove client (@foxglove/ws-protocol, not
+        shoal's) on the host, through the port the swarm publishes, decodes
+        GroundTruth from the view container during a realtime run."""
+        scenario = scenario_variant(SCENARIOS / "paper-complete.yaml", self.out / "short.yaml",
+                                    {"duration_s:": "duration_s: 10"})
+        port = 18000 + self.domain
+        folder, project = self.run_swarm(scenario, "test-swarm-view", "--clock", "realtime",
+                                         "--rate", "0.25", "--view", f"127.0.0.1:{port}")
+        url = f"http://127.0.0.1:{port}/"
+        log_path = self.out / "compose-run.log"
+        log = open(log_path, "w")
+        p = subprocess.Popen([sys.executable, str(COMPOSE), "run", str(folder), "--quiet",
+                              "--no-plot"], env=ENV, stdout=log, stderr=subprocess.STDOUT)
+        self.procs.append(p)
+        self.wait_for_text(log_path, f"shoal-compose: shoal-view: {url}", 180)
+        deadline = time.monotonic() + 60
+        while True:  # the container listens a moment after it starts
+            try:
+                with urllib.request.urlopen(url + "api/clients", timeout=5) as r:
+                    self.assertEqual(json.load(r), [])
+                break
+            except OSError:
+                if time.monotonic() > deadline or p.poll() is not None:
+                    self.fail(f"no viewer at {url}: {log_path.read_text()}")
+                time.sleep(0.5)
+        ws = subprocess.run([NODE, str(WS_LIVE), f"ws://127.0.0.1:{port}/", "--count", "100",
+                             "--timeout-s", "60", "--stuck-s", "1"], capture_output=True,
+                            text=True, timeout=120, check=False)
+        self.assertEqual(ws.returncode, 0, ws.stdout + ws.stderr)
+        got = json.loads(ws.stdout.splitlines()[-1])
+        self.assertEqual(got["messages"], 100)
+        self.assertEqual(got["vehicles"], 3)
+        rc = self.wait(p, 240)
+        out = log_path.read_text()
+        self.assertEqual(rc, 0, out)
+        run = folder / "runs" / "short"
+        self.assertEqual(summary(run)["result"], "ok", summary(run)["reason"])
+        self.assertIn("shoal-view", (run / "logs" / "view.log").read_text())
         self.assertEqual(self.left_behind(project), [])
 
 
