@@ -191,10 +191,13 @@ shoal_system_test(NAME view_replay DOMAIN 212 TIMEOUT 300
                   TEST test_view.Replay.test_replay_to_a_foxglove_client)
 shoal_system_test(NAME view_bad_input DOMAIN 213 TIMEOUT 300
                   TEST test_view.Replay.test_bad_replay_files_and_a_port_in_use)
+shoal_system_test(NAME view_replay_page DOMAIN 219 TIMEOUT 300
+                  TEST test_view.Replay.test_page_of_a_replay_pauses_and_plays)
 # npm ci (tests/node) first; without node the fixture does not exist and
 # these fail naming node.
 set_tests_properties(system:view_mcap system:view_live_foxglove system:view_live_page
-                     system:view_replay PROPERTIES FIXTURES_REQUIRED node_modules)
+                     system:view_replay system:view_replay_page
+                     PROPERTIES FIXTURES_REQUIRED node_modules)
 
 # A domain's fixed ports against the kernel's ephemeral ones (deploy/dds-ports.py),
 # in a network namespace of its own (root).

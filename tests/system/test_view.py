@@ -171,8 +171,8 @@ class LiveView(ViewTestCase):
 
 
 class Replay(ViewTestCase):
-    def recorded(self) -> Path:
-        scenario = self.short_mission("replayed", 20)
+    def recorded(self, seconds: int = 20) -> Path:
+        scenario = self.short_mission("replayed", seconds)
         run = self.out / "run"
         r = self.launch(scenario, run, *LONG_LEASE, timeout=180)
         self.assertEqual(r.returncode, 0, r.stderr)
@@ -186,6 +186,23 @@ class Replay(ViewTestCase):
                         "--timeout-s", "60", timeout=90)
         self.assertEqual(json.loads(out.stdout.splitlines()[-1])["messages"], 100)
         self.assertEqual(self.wait(view, 60), 0, self.read_log("view.log"))
+
+    def test_page_of_a_replay_pauses_and_plays(self):
+        """Debian's chromium on the page of a real replay: the controls pause
+        the run's clock and play it again at another speed."""
+        # 120 s of run at 1x: the page has that long to open before the end.
+        mcap = self.recorded(120)
+        view, url = self.viewer("--replay", str(mcap))
+        shot = self.out / "replay.png"
+        out = self.node("page_replay.mjs", url + "/", "--drones", "3", "--screenshot", shot,
+                        "--timeout-s", "90", timeout=120)
+        got = json.loads(out.stdout.splitlines()[-1])
+        self.assertEqual(got["drones"], 3)
+        self.assertGreater(got["step"], got["paused_step"])
+        self.assertEqual(got["speed"], 4)
+        self.assertTrue(shot.stat().st_size > 10_000)
+        interrupt(view)
+        self.wait(view, 60)
 
     def test_bad_replay_files_and_a_port_in_use(self):
         mcap = self.recorded()
