@@ -118,7 +118,8 @@ class ComposeFiles(ShoalTestCase):
         ports = cfg["view"]["ports"][0]
         published = ports if isinstance(ports, str) else \
             f"{ports['host_ip']}:{ports['published']}:{ports['target']}"
-        self.assertEqual(published, "127.0.0.1:9765:8765")
+        # docker-compose writes the protocol it defaults to.
+        self.assertIn(published, ("127.0.0.1:9765:8765", "127.0.0.1:9765:8765/tcp"))
         self.assertEqual([n for n, svc in cfg.items() if svc.get("ports")], ["view"])
         for name, svc in cfg.items():
             self.assertIn("/etc/shoal/keystore", svc["command"])
