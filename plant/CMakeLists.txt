@@ -2,7 +2,7 @@
 # drone's on-board controller), for quick runs and as the reference the
 # distributed lockstep run must reproduce.
 add_executable(shoal-sim shoal_sim_main.cpp)
-target_link_libraries(shoal-sim PRIVATE shoal_sim CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(shoal-sim PRIVATE shoal_sim shoal_run_mcap CLI11::CLI11 spdlog::spdlog)
 shoal_target_defaults(shoal-sim)
 
 # shoal-plant: the world behind DDS.

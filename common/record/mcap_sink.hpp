@@ -3,23 +3,18 @@
 //
 // One channel per topic and drone ("/shoal/drone/3/Measurement"), message
 // encoding "cdr" with the sample's bytes as they came off the wire and
-// schema encoding "omgidl" with the shipped IDL; the view channels
-// (view/view_channels.hpp) in "json"; log_time and publish_time on the run
-// clock. Chunked and zstd-compressed, with a summary and indexes
-// (mcap/mcap_writer.hpp). Finish() attaches the run folder's files and
-// closes the file.
-//
-// A write that fails (a full disk) does not stop the run: the sink stops
-// writing, keeps the reason (error()) and the file is closed as far as it got.
+// schema encoding "omgidl" with the shipped IDL; the view channels in
+// "json"; log_time and publish_time on the run clock. The file itself is a
+// RunMcap (run_mcap.hpp): chunked, compressed, indexed; a failed write stops
+// the record, not the run.
 
 #include <cstdint>
 #include <map>
-#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "mcap/mcap_writer.hpp"
+#include "record/run_mcap.hpp"
 #include "record/run_observer.hpp"
 
 namespace shoal::record {
@@ -33,37 +28,19 @@ class McapSink : public ObserverSink {
   void OnSample(const dds::TapSample& s, std::uint64_t log_time_ns) override;
   void OnView(const view::ViewMessage& m) override;
 
-  struct Attachment {
-    std::string name;        ///< "summary.json"
-    std::string media_type;  ///< "application/json"
-    std::string path;        ///< file to read; a missing file is skipped
-  };
+  using Attachment = RunMcap::Attachment;
   /// Attaches the files, writes `metadata` as the "shoal.run" metadata
   /// record, and closes the file. Call once, after the observer stopped.
   void Finish(const std::vector<Attachment>& attachments,
               const std::map<std::string, std::string>& metadata);
 
-  std::uint64_t messages() const noexcept { return messages_; }
+  std::uint64_t messages() const noexcept { return file_.messages(); }
   /// Why writing stopped, "" while it has not.
-  const std::string& error() const noexcept { return error_; }
+  const std::string& error() const noexcept { return file_.error(); }
 
  private:
-  struct Channel {
-    std::uint16_t id = 0;
-    std::uint32_t sequence = 0;
-  };
-  std::uint16_t SchemaOf(const std::string& name, const std::string& encoding,
-                         std::string_view data);
-  Channel& ChannelOf(const std::string& topic, std::uint16_t schema, const char* encoding);
-  void Write(Channel& c, std::uint64_t log_time_ns, std::span<const std::byte> data);
-  void Fail(const std::exception& e);
-
-  std::unique_ptr<mcap::Writer> writer_;
-  std::map<std::string, std::uint16_t> schemas_;                 // by schema name
-  std::map<std::pair<const void*, std::int32_t>, Channel> cdr_;  // by (topic, drone)
-  std::map<std::string, Channel> json_;                          // by view topic
-  std::uint64_t messages_ = 0;
-  std::string error_;
+  RunMcap file_;
+  std::map<std::pair<const void*, std::int32_t>, std::uint16_t> cdr_;  // by (topic, drone)
 };
 
 }  // namespace shoal::record

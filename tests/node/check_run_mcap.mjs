@@ -4,7 +4,10 @@
 // and drone, one GroundTruth, Measurement, ThrustCommand and DroneTelemetry
 // message per step (and drone), the recorded values bit-equal to the CSV's,
 // the attachments and metadata, the view channels, and a file smaller than
-// the CSV. Prints a JSON line of figures; exits 1 naming the first mismatch.
+// the CSV. An in-process run (shoal-sim: summary "mode" in-process) has no
+// topics: its file holds the view channels alone, and every drone of every
+// view frame is where the CSV has it at that step, bit for bit.
+// Prints a JSON line of figures; exits 1 naming the first mismatch.
 import { readFileSync, statSync } from "node:fs";
 import { join } from "node:path";
 import { openMcap, decoders } from "./mcap_file.mjs";
@@ -36,25 +39,33 @@ const topics = new Map([...reader.channelsById].map(([id, c]) => [c.topic, id]))
 const ids = [...new Set(rows.map((r) => Number(r[col.id])))].sort((a, b) => a - b);
 const steps = summary.steps;
 check(Number.isInteger(steps) && steps > 0, `summary.json has no steps`);
+const inProcess = summary.mode === "in-process";
+const VIEW = ["/shoal/view/scene", "/shoal/view/frame", "/shoal/events", "/foxglove/scene",
+              "/foxglove/tf"];
 
-for (const t of ["/shoal/GroundTruth", "/shoal/PlantStatus", "/shoal/RunControl",
-                 "/shoal/view/scene", "/shoal/view/frame", "/shoal/events", "/foxglove/scene",
-                 "/foxglove/tf"])
-  check(topics.has(t), `no channel ${t}`);
-for (const id of ids)
-  for (const t of ["Measurement", "ThrustCommand", "DroneTelemetry", "DroneStatus"])
-    check(topics.has(`/shoal/drone/${id}/${t}`), `no channel /shoal/drone/${id}/${t}`);
+if (inProcess) {
+  check(JSON.stringify([...topics.keys()].sort()) === JSON.stringify([...VIEW].sort()),
+        `an in-process run.mcap with channels ${[...topics.keys()].join(", ")}, not the view's`);
+} else {
+  for (const t of ["/shoal/GroundTruth", "/shoal/PlantStatus", "/shoal/RunControl", ...VIEW])
+    check(topics.has(t), `no channel ${t}`);
+  for (const id of ids)
+    for (const t of ["Measurement", "ThrustCommand", "DroneTelemetry", "DroneStatus"])
+      check(topics.has(`/shoal/drone/${id}/${t}`), `no channel /shoal/drone/${id}/${t}`);
+}
 
 // Message counts from the summary's statistics.
 const stats = reader.statistics;
 check(stats, "no Statistics record");
 const count = (topic) => Number(stats.channelMessageCounts.get(topics.get(topic)) ?? 0n);
-check(count("/shoal/GroundTruth") === steps,
-      `GroundTruth: ${count("/shoal/GroundTruth")} messages for ${steps} steps`);
-for (const id of ids) {
-  for (const t of ["Measurement", "ThrustCommand", "DroneTelemetry"]) {
-    const n = count(`/shoal/drone/${id}/${t}`);
-    check(n === steps, `drone ${id} ${t}: ${n} messages for ${steps} steps`);
+if (!inProcess) {
+  check(count("/shoal/GroundTruth") === steps,
+        `GroundTruth: ${count("/shoal/GroundTruth")} messages for ${steps} steps`);
+  for (const id of ids) {
+    for (const t of ["Measurement", "ThrustCommand", "DroneTelemetry"]) {
+      const n = count(`/shoal/drone/${id}/${t}`);
+      check(n === steps, `drone ${id} ${t}: ${n} messages for ${steps} steps`);
+    }
   }
 }
 let total = 0;
@@ -66,6 +77,7 @@ const truth = new Map(), tel = new Map();
 const gtId = topics.get("/shoal/GroundTruth");
 const telIds = new Map(ids.map((id) => [topics.get(`/shoal/drone/${id}/DroneTelemetry`), id]));
 let frames = 0, foxgloveChecked = 0;
+const frameDrones = [];
 const foxglove = new Map();
 for (const [id, ch] of reader.channelsById) {
   const sc = reader.schemasById.get(ch.schemaId);
@@ -89,12 +101,24 @@ for await (const m of reader.readMessages()) {
   } else if (m.channelId === topics.get("/shoal/view/frame")) {
     const f = decode.get(m.channelId)(m.data);
     check(Array.isArray(f.drones) && typeof f.step === "number", "a view frame without drones or step");
+    if (inProcess) frameDrones.push(...f.drones.map((d) => ({ step: f.step, ...d })));
     ++frames;
   }
 }
 const same = (csv, v) => Number(csv) === v;
 let compared = 0;
-for (const r of rows) {
+if (inProcess) {
+  const byKey = new Map(rows.map((r) => [`${r[col.step]}/${r[col.id]}`, r]));
+  for (const d of frameDrones) {
+    const key = `${d.step}/${d.id}`, r = byKey.get(key);
+    check(r, `a view frame's drone at step/id ${key}, which telemetry.csv does not have`);
+    for (const f of ["x", "y", "z", "psi"])
+      check(same(r[col[f]], d[f]), `view frame step/id ${key} ${f}: csv ${r[col[f]]} mcap ${d[f]}`);
+    ++compared;
+  }
+  check(compared >= ids.length * Math.floor(steps / 10), `${compared} frame drones compared`);
+}
+for (const r of inProcess ? [] : rows) {
   const key = `${r[col.step]}/${r[col.id]}`;
   const g = truth.get(key), t = tel.get(key);
   check(g, `no GroundTruth for step/id ${key}`);

@@ -89,6 +89,14 @@ class McapRecording(ViewTestCase):
         self.assertEqual(out["rows_compared"], 3 * s["steps"])
         self.assertLess(out["mcap_bytes"], out["csv_bytes"])
         print(f"run.mcap: {out}")
+        # The in-process harness's run.mcap: the view channels alone, every
+        # drone of every frame where its (and so the run's) CSV has it.
+        sim = json.loads(self.node("check_run_mcap.mjs", self.out / "harness",
+                                   timeout=240).stdout.splitlines()[-1])
+        self.assertEqual(sim["steps"], s["steps"])
+        self.assertGreaterEqual(sim["view_frames"], s["steps"] // 10)
+        self.assertGreaterEqual(sim["rows_compared"], 3 * (s["steps"] // 10))
+        print(f"shoal-sim's run.mcap: {sim}")
 
     def test_no_mcap(self):
         scenario = self.short_mission("mission", 2)
@@ -100,6 +108,12 @@ class McapRecording(ViewTestCase):
         self.assertEqual(self.wait(p, 120), 0, self.read_log("supervisor.log"))
         self.assertFalse((run / "run.mcap").exists())
         self.assertNotIn("mcap", summary(run))
+        r = subprocess.run([str(self.bin / "shoal-sim"), str(scenario), "--out",
+                            str(self.out / "sim"), "--no-mcap"], capture_output=True, text=True,
+                           timeout=120, check=False)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertTrue((self.out / "sim" / "telemetry.csv").is_file())
+        self.assertFalse((self.out / "sim" / "run.mcap").exists())
 
 
 class LiveView(ViewTestCase):
