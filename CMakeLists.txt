@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 cmake_minimum_required(VERSION 3.20)
 # C is required: idlc emits C sources for the DDS topic types.
 project(shoal VERSION 0.1.0 LANGUAGES C CXX)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 add_subdirectory(model)
 add_subdirectory(channel)
 add_subdirectory(control)
@@ -8,3 +9,4 @@ add_subdirectory(dds)
 add_subdirectory(record)
 add_subdirectory(app)
 add_subdirectory(mcap)
+add_subdirectory(cli)

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """shoal-bench: the system benchmarks, beside the DDS floor, in one table.
 
     deploy/bench.py [--sizes 3,10,30] [--realtime-s 60] [--out DIR]
@@ -44,6 +45,7 @@ from pathlib import Path
 
 from shoal_deploy import children, keystore, paths, runs
 from shoal_deploy.constants import EXIT_ERROR, EXIT_OK, MAX_DOMAIN, TERM_GRACE_S
+from shoal_deploy.version import add_version_flag
 
 PAPER = paths.SCENARIOS / "paper-formation.yaml"
 DDS_CONFIG = paths.LOOPBACK_DDS_CONFIG
@@ -112,6 +114,7 @@ def proc_figures(s: dict) -> dict:
 
 def main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(prog="shoal-bench", description=__doc__.split("\n\n")[0])
+    add_version_flag(p)
     p.add_argument("--sizes", default="3,10,30", help="swarm sizes (default 3,10,30)")
     p.add_argument("--realtime-s", type=float, default=60.0,
                    help="simulated (= wall) seconds of each realtime run (default 60)")

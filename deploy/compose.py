@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """shoal-compose: a scenario as a container swarm, one container per process.
 
   compose.py image                      build the shoal image (podman or docker)
@@ -38,6 +39,7 @@ import time
 from pathlib import Path
 
 from shoal_deploy import keystore, paths, runs
+from shoal_deploy.version import add_version_flag
 from shoal_deploy.constants import (CLEAN_EXITS, CONTAINER_STOP_GRACE_S, EXIT_ERROR,
                                     EXIT_GRACE_S, EXIT_INTERRUPTED, EXIT_OK, MAX_DOMAIN)
 
@@ -531,6 +533,7 @@ def run(a: argparse.Namespace) -> int:
 
 def main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(prog="shoal-compose", description=__doc__.split("\n\n")[0])
+    add_version_flag(p)
     sub = p.add_subparsers(dest="what", required=True)
     pi = sub.add_parser("image", help="build the shoal image")
     pi.add_argument("--tag", default=DEFAULT_IMAGE)

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Keep the kernel from handing out DDS domains' fixed ports as ephemeral ones.
 
   dds-ports.py check            which domains' fixed ports the kernel may hand
@@ -28,6 +29,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from shoal_deploy import dds_ports  # noqa: E402
 from shoal_deploy.constants import EXIT_ERROR, EXIT_OK  # noqa: E402
+from shoal_deploy.version import add_version_flag  # noqa: E402
 
 
 def read(path: str) -> str:
@@ -92,6 +94,7 @@ def reserve(persist: bool) -> int:
 def main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(prog="dds-ports.py", description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_version_flag(p)
     sub = p.add_subparsers(dest="cmd", required=True)
     sub.add_parser("check", help="which domains' fixed ports the kernel may hand out")
     r = sub.add_parser("reserve", help="reserve them (root)")

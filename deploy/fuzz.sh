@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Fuzzes the scenario loader with libFuzzer (clang; AddressSanitizer and
 # UndefinedBehaviorSanitizer on every target) for a bounded time.
 #   deploy/fuzz.sh [SECONDS]     default 60; 0 runs until Ctrl-C

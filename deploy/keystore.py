@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """shoal-keystore: the DDS Security credentials of a swarm.
 
   keystore.py make DIR (--drones 1,2,3 | --scenario S) [--days 30] [--domains 0-230]
@@ -46,6 +47,7 @@ from shoal_deploy import paths, runs
 from shoal_deploy import keystore as run_keystore
 from shoal_deploy.constants import EXIT_ERROR, EXIT_OK, MAX_SECURE_DOMAIN
 from shoal_deploy.keystore import KeystoreError
+from shoal_deploy.version import add_version_flag
 
 ORG = "shoal"
 CURVE = "prime256v1"
@@ -302,6 +304,7 @@ def check(out: Path, margin_days: float) -> list[str]:
 
 def main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(prog="shoal-keystore", description=__doc__.split("\n\n")[0])
+    add_version_flag(p)
     sub = p.add_subparsers(dest="cmd", required=True)
     m = sub.add_parser("make", help="make a keystore")
     m.add_argument("dir", type=Path)

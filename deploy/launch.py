@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """shoal-launch: one run of a scenario as separate processes on this machine.
 
 Starts one shoal-plant, one shoal-drone per vehicle of the scenario and one
@@ -52,6 +53,7 @@ from pathlib import Path
 import netns
 from shoal_deploy import children, dds_ports, keystore, paths, runs
 from shoal_deploy.children import Child
+from shoal_deploy.version import add_version_flag
 from shoal_deploy.constants import (AUTO_DOMAINS, CLEAN_EXITS, EXIT_BAD_INPUT, EXIT_ERROR,
                                     EXIT_GRACE_S, EXIT_INTERRUPTED, EXIT_OK, MAX_DOMAIN,
                                     TERM_GRACE_S)
@@ -292,6 +294,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         prog="shoal-launch",
         description="Run a scenario as separate processes: one shoal-plant, one shoal-drone "
                     "per vehicle, one shoal-supervisor, on an isolated DDS domain.")
+    add_version_flag(p)
     p.add_argument("scenario", type=Path, help="scenario YAML file")
     p.add_argument("--out", type=Path,
                    help="run folder (default: runs/<scenario>-<date>-<time> in the current "

@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The lint gate, run by deploy/run-tests.sh before the tests (and on its own:
 # deploy/lint.sh). Fails on the first kind of finding, naming the files:
 #   1. formatting: every C and C++ source as .clang-format says (clang-format);
 #   2. the Python scripts and tests: pyflakes (unused imports and names,
 #      undefined names, f-strings without fields);
 #   3. clang-tidy on common/ with the checks of .clang-tidy, warnings as
-#      errors (needs a configured build: compile_commands.json).
+#      errors (needs a configured build: compile_commands.json);
+#   0. before those: every source file names its license (an SPDX line in
+#      its first three lines: LICENSE, Apache-2.0).
 # Compiler warnings are errors in the build itself (SHOAL_WERROR=ON, set by
 # deploy/build.sh for the tests).
 set -euo pipefail
@@ -33,6 +36,20 @@ need() {
     exit 1
   fi
 }
+
+mapfile -t sources < <(files '*.cpp' '*.hpp' '*.c' '*.h' '*.in' '*.idl' '*.py' '*.sh' '*.mjs' \
+                             '*.js' '*.css' '*.html' '*.cmake' '*CMakeLists.txt' '*.service' \
+                             '*Dockerfile')
+need "source files" "${#sources[@]}"
+echo "lint: license lines in ${#sources[@]} files"
+unlicensed=()
+for f in "${sources[@]}"; do
+  head -n 3 -- "$f" | grep -q 'SPDX-License-Identifier: Apache-2.0' || unlicensed+=("$f")
+done
+if [ ${#unlicensed[@]} -gt 0 ]; then
+  printf 'lint: no SPDX-License-Identifier line in the first 3 lines: %s\n' "${unlicensed[@]}" >&2
+  exit 1
+fi
 
 mapfile -t cxx < <(files '*.cpp' '*.hpp' '*.c' '*.h')
 need "C or C++ sources" "${#cxx[@]}"

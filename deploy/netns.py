@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Emulated hosts: one Linux network namespace per process, joined by a bridge.
 
 The launcher's --netns mode uses this to run every shoal process on a "host"

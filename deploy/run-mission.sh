@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The main job: installs the Debian packages, builds shoal and flies the
 # paper's complete mission (formation, Bezier obstacle detour, narrow area) as
 # separate processes over DDS — one shoal-plant, three shoal-drone, one

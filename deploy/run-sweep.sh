@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The latency and dropout experiment: installs the Debian packages, builds
 # shoal and runs the default sweep (deploy/sweep.py --help): camera delay x
 # loss x burst length x neighbour prediction x seed, each point a real

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The whole test suite: installs the Debian packages, builds shoal (warnings
 # as errors), runs the lint gate (deploy/lint.sh) and runs every test with
 # ctest — Catch2 unit tests, the figures script's tests and the

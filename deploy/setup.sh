@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Installs what shoal needs from Debian 12 packages. Idempotent; run as root
 # (or with sudo available).
 #   deploy/setup.sh          build and run (the mission, the launcher, sweeps)

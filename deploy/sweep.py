@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """shoal-sweep: how much camera latency and loss the formation tolerates.
 
 Runs a grid of channel settings over a base scenario, each point a real
@@ -39,6 +40,7 @@ from pathlib import Path
 import yaml
 
 from shoal_deploy import children, paths, runs
+from shoal_deploy.version import add_version_flag
 from shoal_deploy.constants import (EXIT_BAD_INPUT, EXIT_ERROR, EXIT_INTERRUPTED, EXIT_OK,
                                     LAUNCHER_STOP_GRACE_S, MAX_DOMAIN, SWEEP_DOMAIN_BASE)
 
@@ -71,6 +73,7 @@ def ints(text: str) -> list[int]:
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="shoal-sweep", description=__doc__.split("\n\n")[0])
+    add_version_flag(p)
     p.add_argument("--scenario", type=Path, default=DEFAULT_SCENARIO, help="base scenario")
     p.add_argument("--out", type=Path, default=paths.RUNS / "sweep",
                    help="sweep folder (results.csv, runs/, figures); reused to resume")

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # DDS topic types of shoal: one .idl per topic, module `shoal`.
 # `module shoal { struct Measurement }` generates the C struct
 # `shoal_Measurement` and its descriptor `shoal_Measurement_desc` in

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The shipped IDL text of every topic type (generated from the .idl files).
 

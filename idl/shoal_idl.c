@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* Compiles against every generated header, so a renamed type or descriptor
  * fails here, in the library that owns the IDL, rather than in a user. */
 #include "shoal_idl.h"

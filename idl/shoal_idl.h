@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 /* Umbrella header of the generated shoal topic types (C and C++). */
 #ifndef SHOAL_IDL_H
 #define SHOAL_IDL_H

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // shoal-plant: the simulated world behind DDS.
 #include <spdlog/spdlog.h>
 
@@ -6,6 +7,7 @@
 #include <iostream>
 
 #include "app/node_main.hpp"
+#include "cli/command_line.hpp"
 #include "dds/shoal_dds.hpp"
 #include "plant_node.hpp"
 
@@ -52,7 +54,7 @@ int main(int argc, char** argv) {
   shoal::app::CommonOptions common;
   shoal::app::AddCommonOptions(app, common);
   AddPlantOptions(app, opt);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = shoal::cli::Parse(app, "shoal-plant", argc, argv)) return *code;
   if (common.list_topics) {
     std::cout << shoal::dds::TopicTable();
     return 0;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The shell of shoal-plant: the simulated world (common/sim) behind DDS. It
 // publishes each drone's Measurement in that drone's partition, applies the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // One control step of the plant: each drone's measurement out, the drones'
 // commands and acoustic messages in (checked, each from its own drone), the
 // command watchdog's verdict on who did not answer, the acoustic relay, the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // shoal-sim: runs a scenario in one process and writes the run folder.
 #include <fmt/format.h>
 
@@ -8,6 +9,7 @@
 #include <iostream>
 #include <memory>
 
+#include "cli/command_line.hpp"
 #include "record/run_mcap.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/harness.hpp"
@@ -78,7 +80,7 @@ int main(int argc, char** argv) {
       },
       "print every scenario key with its type, default, range and unit as Markdown "
       "(docs/scenario-reference.md) and exit");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = shoal::cli::Parse(app, "shoal-sim", argc, argv)) return *code;
   try {
     const shoal::Scenario s = shoal::LoadScenario(scenario_path);
     shoal::HarnessOptions opt;

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # shoal-drone: one drone's on-board computer. Depends on the control law, the
 # scenario (its pre-dive configuration) and the DDS interface only: never on
 # plant code (common/sim), so the same binary can run on a real vehicle.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // shoal-drone --id N: one drone's on-board computer.
 #include <spdlog/spdlog.h>
 
@@ -7,6 +8,7 @@
 #include <iostream>
 
 #include "app/node_main.hpp"
+#include "cli/command_line.hpp"
 #include "dds/shoal_dds.hpp"
 #include "drone_node.hpp"
 
@@ -36,7 +38,7 @@ int main(int argc, char** argv) {
   app.add_option("--id", opt.id, "drone id (as in the scenario)")->check(CLI::Range(1, 1000000));
   shoal::app::AddCommonOptions(app, common);
   AddDroneOptions(app, opt);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = shoal::cli::Parse(app, "shoal-drone", argc, argv)) return *code;
   if (common.list_topics) {
     std::cout << shoal::dds::TopicTable();
     return 0;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "drone_node.hpp"
 
 #include <spdlog/spdlog.h>

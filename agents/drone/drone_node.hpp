@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The shell of shoal-drone: DDS in and out around the on-board controller.
 // Reads only its own Measurement (partition "drone/<id>") and the run

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # shoal-supervisor: orchestrates and records a run (metrics and the CSV
 # writer come from common/sim, shared with the in-process harness).
 add_executable(shoal-supervisor supervisor_main.cpp supervisor_node.cpp supervisor_start.cpp

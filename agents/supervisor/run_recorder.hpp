@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The supervisor's recording: joins the plant's ground truth and every
 // drone's telemetry into the rows of telemetry.csv, step by step and in step

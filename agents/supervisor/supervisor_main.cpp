@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // shoal-supervisor SCENARIO --out DIR: orchestrates and records one run.
 #include <spdlog/spdlog.h>
 
@@ -6,6 +7,7 @@
 #include <iostream>
 
 #include "app/node_main.hpp"
+#include "cli/command_line.hpp"
 #include "dds/shoal_dds.hpp"
 #include "scenario/scenario.hpp"
 #include "supervisor_node.hpp"
@@ -75,7 +77,7 @@ int main(int argc, char** argv) {
   app.add_flag(
       "--print-vehicles", print_vehicles,
       "validate the scenario, print its vehicle ids (one per line, leader first) and exit");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = shoal::cli::Parse(app, "shoal-supervisor", argc, argv)) return *code;
   if (common.list_topics) {
     std::cout << shoal::dds::TopicTable();
     return 0;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The shell of shoal-supervisor: configures and starts a run over DDS,
 // records GroundTruth and DroneTelemetry, shows progress and writes the run

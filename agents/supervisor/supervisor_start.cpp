@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Getting a run going: CONFIGURE until the plant and every drone are ready
 // (or name who is not), or --attach to a run in progress.
 #include <fmt/format.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The end of a run: summary.json (the metrics, what the transport, the fleet
 // and the plant reported), the verdict (sim/verdict.hpp) and the figures.
 #include <fmt/format.h>
@@ -175,10 +176,19 @@ void SupervisorNode::StartMcap() {
 void SupervisorNode::StopMcap(nlohmann::json& s) {
   if (!observer_) return;
   observer_->Stop();
+  std::vector<int> ids;
+  for (const VehicleSpec& v : scenario_.vehicles) ids.push_back(v.id);
+  const auto steps = s.value("steps", std::uint64_t{0});
+  // Every per-step channel that holds fewer messages than the run's steps,
+  // named: the record says what it lacks.
+  const auto short_channels = record::ShortChannels(mcap_->file(), ids, steps);
   s["mcap"] = {{"file", "run.mcap"},
                {"messages", mcap_->messages()},
                {"undecodable", observer_->undecodable()},
+               {"short_channels", short_channels},
                {"error", mcap_->error()}};
+  for (const auto& [topic, n] : short_channels)
+    Event(fmt::format("run.mcap: {} holds {} messages for {} steps", topic, n, steps));
   if (!mcap_->error().empty()) Event("run.mcap: " + mcap_->error());
 }
 

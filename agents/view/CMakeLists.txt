@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # agents/view: shoal-view, the live viewer and replayer (Foxglove WebSocket
 # protocol and a built-in page on one port).
 

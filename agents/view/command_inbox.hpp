@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // What the callers of FoxgloveServer hand to its I/O thread: channels
 // advertised and removed, messages published. Callers push (any thread, a

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Turns files into a C++ source that returns them as a map (cmake -P script,
 # run at build time by shoal_embed_files() in agents/view/CMakeLists.txt).
 #

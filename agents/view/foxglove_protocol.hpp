@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The Foxglove WebSocket protocol (subprotocol foxglove.websocket.v1, spec:
 // github foxglove/ws-protocol, docs/spec.md), the part shoal-view speaks:

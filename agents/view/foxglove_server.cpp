@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The one translation unit that includes Boost.Beast (see foxglove_server.hpp).
 //
 // Threads: the callers' (Advertise, Unadvertise, Publish) only push onto the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // shoal-view's server: the Foxglove WebSocket protocol (foxglove_protocol.hpp)
 // and the page over plain HTTP (http_route.hpp), on one port.

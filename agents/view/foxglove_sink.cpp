@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "foxglove_sink.hpp"
 
 #include "idl_texts.hpp"

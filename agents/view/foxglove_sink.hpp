@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // FoxgloveSink: an observed run published to shoal-view's clients.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // What shoal-view answers to a plain HTTP request on its WebSocket port: the
 // page's files, the extra endpoints under /api/ (replay control), 404

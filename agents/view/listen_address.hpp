@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The address a server listens on, as given on a command line: ADDR:PORT.
 

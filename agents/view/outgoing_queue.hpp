@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // One client's outgoing frames, bounded so that a client that reads slowly
 // or not at all costs a bounded amount of memory and never holds up the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The built-in page of shoal-view (agents/view/web: index.html, view.js,
 // view.css), embedded into the binary at build time so that the viewer needs

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Replay: a recorded run.mcap played to shoal-view's clients on the run
 // clock scaled by a speed, with play, pause, speed and restart from the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // What the Foxglove WebSocket server knows and decides, without sockets: the
 // channels (with the last message of each latched one), the clients, each

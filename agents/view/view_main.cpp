@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // shoal-view [--listen ADDR:PORT] [--replay run.mcap]: watch a run live, or
 // replay a recorded one, in a browser (the built-in page) or in Foxglove
 // (its WebSocket protocol), on one port.
@@ -5,6 +6,7 @@
 #include <iostream>
 
 #include "app/node_main.hpp"
+#include "cli/command_line.hpp"
 #include "listen_address.hpp"
 #include "view_node.hpp"
 
@@ -27,7 +29,7 @@ int main(int argc, char** argv) {
   app.add_option("--every-steps", opt.every_steps, "live: a view frame every N control steps")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = shoal::cli::Parse(app, "shoal-view", argc, argv)) return *code;
   if (common.list_topics) {
     std::cout << shoal::dds::TopicTable();
     return 0;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The shell of shoal-view: a read-only observer of the domain (or a player
 // of a recorded run.mcap) serving the Foxglove WebSocket protocol and the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The start-up every shoal process shares: the common flags (--domain,
 // --log-level, --lease-ms, --list-topics, DDS Security), logging and the

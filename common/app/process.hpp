@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Small pieces every shoal process shares: log level parsing, the run-clock
 // helpers, and the domain-id check. No control logic here.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The DDS Security flags every shoal process takes (--keystore,
 // --keystore-margin-h), and their check before the participant exists.

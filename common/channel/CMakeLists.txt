@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Channel models: delay, jitter, update rate, Bernoulli and Gilbert-Elliott
 # loss, acoustic propagation. Pure and seeded; used by the plant's world.
 add_library(shoal_channel STATIC channel.cpp)

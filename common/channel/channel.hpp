@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Models of the links between the world and a drone's sensors, and between
 // drones (docs/architecture.md, "Rates"): what arrives, when, and what never does.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 add_library(shoal_control STATIC
   params.cpp
   care.cpp

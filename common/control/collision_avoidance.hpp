@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Repulsive potential between vehicles (paper eq. 26–27, after Mondal et al.
 // 2017).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Consensus (formation) term of the DANNC law: error e_i (eq. 12), gain
 // K = −BᵀP (eq. 13, 15) and adaptive coupling c_i (eq. 14).

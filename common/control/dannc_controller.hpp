@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The DANNC control law for one vehicle: the composition of eq. 28,
 //   u_i = u_C − u_NN − u_R + u_CA,

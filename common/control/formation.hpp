@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The time-varying formation δ(t) (paper eq. 29) and its cap in a narrow
 // area (eq. 30), generalised from the paper's fixed triangle: the schedule

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Depth (heave) control of a 6-DOF vehicle in formation (beyond the paper,
 // which names 6-DOF with depth control as future work): the consensus law of

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Leader succession (beyond the paper, whose leader never fails): who leads
 // when vehicles are lost. Every drone, the plant and the supervisor apply the

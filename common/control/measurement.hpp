@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The local measurement a drone's on-board computer receives each control
 // step (domain type; the DDS `Measurement` topic converts to this at the edge).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Neural-network term of the DANNC law (paper eq. 1, 17–21).
 

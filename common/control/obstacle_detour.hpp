@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Obstacle detour of the reference (paper Algorithm 1, Figure 4).
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Per-drone repulsion from obstacles (beyond the paper; its Algorithm 1 moves
 // only the reference, which cannot clear every slot of a wide formation in a

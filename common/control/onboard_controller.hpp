@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // One drone's on-board logic around the DANNC law: tracking of neighbour
 // observations between camera frames, the formation scale (eq. 29–30) shared

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Own-state delay compensation: predicts the drone's own heading and body
 // velocity from the time its sensors took them to the control instant, with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Plain parameter structs of the DANNC control law (Pham et al. 2020). Loaded
 // from a scenario file, validated once at start-up (Validate() throws

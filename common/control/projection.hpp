@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Projection operator for bounded adaptation (paper eq. 19–22, after
 // Lavretsky, Gibson & Annaswamy 2012, arXiv:1112.4232).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The reference trajectory x_L of the leader (eq. 11): a waypoint path with
 // corners rounded by circular arcs, travelled at constant speed.

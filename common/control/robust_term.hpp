@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Robust term of the DANNC law (paper eq. 23–24).
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Formation shapes and slot assignment (generalised from the paper's fixed
 // triangle): the offsets δ_k a formation holds in eq. 12 and that the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # shoal_dds: thin RAII C++ wrappers over the Cyclone DDS C API (participant,
 # topic, typed reader/writer, waitset, QoS profiles, the topic table) and the
 # IDL <-> domain adapters at the edge (adapters.hpp). Include as "dds/...".

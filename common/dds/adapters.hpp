@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Conversions between the IDL types of the per-step topics (the wire types)
 // and the domain types (shoal::Measurement and the rest, common/control), at

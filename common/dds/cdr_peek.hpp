@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The leading fields of a serialized sample, read without decoding it.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // QoS profiles and the list of every shoal topic: the ONE place that says
 // which topic uses which profile, at what rate, and why.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "dds/raw_tap.hpp"
 
 #include <dds/ddsi/ddsi_serdata.h>

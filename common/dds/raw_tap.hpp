@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // RawTap: a read-only observer of every shoal topic, taking each sample as
 // the CDR bytes that came off the wire (for recording and live viewing).

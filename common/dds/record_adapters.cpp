@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The per-step records' adapters (adapters.hpp): GroundTruth, ThrustCommand,
 // AcousticOut, DroneTelemetry.
 #include <algorithm>

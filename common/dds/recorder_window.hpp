@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Lockstep flow control against the recorder. A lockstep run is paced by its
 // slowest process, not by the wall clock, and the recorder (the supervisor)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Received samples a process refuses at its edge, by reason, and the checks
 // that decide it. A rejected sample never reaches the controller, the

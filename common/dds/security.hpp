@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // DDS Security for a shoal participant: the files of one identity in a
 // keystore (deploy/keystore.py), their checks before any participant

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Everything of the shoal DDS wrappers (not the adapters, which need Eigen
 // and the domain types: include "dds/adapters.hpp" for those).

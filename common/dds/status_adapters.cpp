@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The control-plane topics' adapters (status_adapters.hpp).
 #include "dds/status_adapters.hpp"
 

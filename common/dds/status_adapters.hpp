@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Conversions of the control-plane topics (DroneStatus, PlantStatus,
 // RunControl, ArmCommand, RecorderStatus) between their IDL types and the

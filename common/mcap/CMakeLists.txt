@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # MCAP recording and replay (mcap.dev/spec): a writer, a reader and the
 # replay's pacing. Pure: no DDS. zstd compresses the chunks, zlib's crc32
 # checks them.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "mcap/mcap_bytes.hpp"
 
 #include <fmt/format.h>

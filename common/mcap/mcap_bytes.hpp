@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Little-endian fields into and out of byte buffers, as the MCAP records lay
 // them out (mcap_format.hpp): the writer's ByteWriter, the reader's

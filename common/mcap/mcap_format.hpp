@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The MCAP container format (https://mcap.dev/spec, major version 0) as shoal
 // writes and reads it: the opcodes, the magic, the error type and the records

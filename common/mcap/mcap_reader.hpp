@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // An MCAP reader (mcap_format.hpp) for replaying a run: the data section
 // read linearly, messages in file order, one chunk decompressed at a time.

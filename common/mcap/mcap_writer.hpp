@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // An MCAP writer (mcap_format.hpp) for run recordings: messages on a few
 // channels, in time order, many of them small.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The pacing of a replay (shoal-view --replay): when each recorded message
 // falls due on the wall clock. Pure bookkeeping: no threads, no I/O; the

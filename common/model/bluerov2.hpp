@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // 6-DOF model of the Blue Robotics BlueROV2 Heavy (8 thrusters) after Fossen's
 // vectorial equations [Fossen 2021] with the parameter set of [von Benzon 2022],

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Classical fixed-step fourth-order Runge–Kutta integrator.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Fixed-size Eigen aliases used across shoal, and small angle helpers.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // 3-DOF model of the BlueROV-1 in the horizontal plane (Pham et al. 2020,
 // eq. 2–3 reduced by Assumption 1, eq. 9–10, 31 and 33).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # shoal_run_mcap: a run's record as run.mcap, without DDS (the view channels,
 # attachments, metadata; channels of any schema). Used by the in-process
 # harness (shoal-sim) and by shoal_record.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "record/mcap_sink.hpp"
 
 #include "idl_texts.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // McapSink: a run observed into an MCAP file (run.mcap).
 //
@@ -35,6 +36,9 @@ class McapSink : public ObserverSink {
               const std::map<std::string, std::string>& metadata);
 
   std::uint64_t messages() const noexcept { return file_.messages(); }
+  /// Messages recorded on the channel of `topic` ("/shoal/drone/3/Measurement").
+  std::uint64_t MessagesOn(const std::string& topic) const { return file_.MessagesOn(topic); }
+  const RunMcap& file() const noexcept { return file_; }
   /// Why writing stopped, "" while it has not.
   const std::string& error() const noexcept { return file_.error(); }
 

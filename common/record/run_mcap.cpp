@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "record/run_mcap.hpp"
 
 #include <spdlog/spdlog.h>
@@ -51,6 +52,7 @@ std::optional<std::uint16_t> RunMcap::AddChannel(const std::string& topic, const
   try {
     const std::uint16_t id = writer_->AddChannel(SchemaOf(schema), topic, message_encoding);
     if (sequence_.size() <= id) sequence_.resize(id + 1u, 0);
+    channels_.emplace(topic, id);
     return id;
   } catch (const std::exception& e) {
     Fail(e);
@@ -67,6 +69,11 @@ void RunMcap::Write(std::uint16_t channel, std::uint64_t log_time_ns,
   } catch (const std::exception& e) {
     Fail(e);
   }
+}
+
+std::uint64_t RunMcap::MessagesOn(const std::string& topic) const {
+  const auto it = channels_.find(topic);
+  return it == channels_.end() ? 0 : sequence_.at(it->second);
 }
 
 void RunMcap::WriteView(const view::ViewMessage& m) {
@@ -100,6 +107,25 @@ void RunMcap::Finish(const std::vector<Attachment>& attachments,
   } catch (const std::exception& e) {
     Fail(e);
   }
+}
+
+std::vector<std::string> PerStepChannels(std::span<const int> drone_ids) {
+  std::vector<std::string> out{"/shoal/GroundTruth"};
+  for (const int id : drone_ids)
+    for (const char* t : {"Measurement", "ThrustCommand", "DroneTelemetry"})
+      out.push_back("/shoal/drone/" + std::to_string(id) + "/" + t);
+  return out;
+}
+
+std::map<std::string, std::uint64_t> ShortChannels(const RunMcap& file,
+                                                   std::span<const int> drone_ids,
+                                                   std::uint64_t steps) {
+  std::map<std::string, std::uint64_t> out;
+  for (const std::string& topic : PerStepChannels(drone_ids)) {
+    const std::uint64_t n = file.MessagesOn(topic);
+    if (n < steps) out.emplace(topic, n);
+  }
+  return out;
 }
 
 }  // namespace shoal::record

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // RunMcap: a run's record as an MCAP file (run.mcap), without DDS.
 //
@@ -61,6 +62,9 @@ class RunMcap {
               const std::map<std::string, std::string>& metadata);
 
   std::uint64_t messages() const noexcept { return messages_; }
+  /// Messages written so far on the channel of `topic` (0 for a topic
+  /// without a channel).
+  std::uint64_t MessagesOn(const std::string& topic) const;
   /// Why writing stopped, "" while it has not.
   const std::string& error() const noexcept { return error_; }
 
@@ -69,11 +73,24 @@ class RunMcap {
   void Fail(const std::exception& e);
 
   std::unique_ptr<mcap::Writer> writer_;
-  std::map<std::string, std::uint16_t> schemas_;  // by schema name
-  std::vector<std::uint32_t> sequence_;           // by channel id
-  std::map<std::string, std::uint16_t> views_;    // view channels, by topic
+  std::map<std::string, std::uint16_t> schemas_;   // by schema name
+  std::vector<std::uint32_t> sequence_;            // by channel id: messages written
+  std::map<std::string, std::uint16_t> channels_;  // every channel, by topic
+  std::map<std::string, std::uint16_t> views_;     // view channels, by topic
   std::uint64_t messages_ = 0;
   std::string error_;
 };
+
+/// The channels of a distributed run that carry one message per step:
+/// "/shoal/GroundTruth", and each drone's Measurement, ThrustCommand and
+/// DroneTelemetry.
+std::vector<std::string> PerStepChannels(std::span<const int> drone_ids);
+
+/// Those of them on which `file` holds fewer than `steps` messages, with the
+/// count it holds: what the record lacks, to be named (the recorder fell
+/// behind a writer's history, or the process never sent them).
+std::map<std::string, std::uint64_t> ShortChannels(const RunMcap& file,
+                                                   std::span<const int> drone_ids,
+                                                   std::uint64_t steps);
 
 }  // namespace shoal::record

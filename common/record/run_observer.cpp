@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "record/run_observer.hpp"
 
 #include <spdlog/spdlog.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // RunObserver: watches a run from the outside, on its own thread.
 //

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Scenario files (deploy/scenarios/*.yaml): loading and validation.
 #   yaml_reader      typed reads out of the YAML tree, with lines and field paths
 #   schema           the entry types, the walker and the Markdown reference

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Builds one drone's on-board configuration from a scenario: what the drone
 // is told before the dive (its id, whom it senses, the formation, the gains,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A scenario: everything one run needs, loaded from a YAML file
 // (deploy/scenarios/*.yaml) and validated once. docs/scenarios.md explains

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the processes ask of a loaded scenario: its vehicles, its leader, the
 // sensing graph, and who is cut off from the reference when vehicles are lost.
 

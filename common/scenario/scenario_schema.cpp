@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The scenario schema: every key of a scenario file, once. Each table binds
 // its keys to the members of the structs in scenario.hpp (and the parameter
 // structs of common/control, common/model, common/channel), whose

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The scenario schema: one table per section of a scenario file
 // (scenario_schema.cpp: the top level, vehicles, graph, reference, onboard,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The scenario schema, continued: the control law's sections (controller,
 // collision_avoidance, obstacle_avoidance, obstacle_repulsion, formation).
 // See scenario_schema.cpp.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The scenario schema, continued: the world's sections (obstacles, passages,
 // disturbance, sensors, channel). See scenario_schema.cpp.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A declarative schema for YAML sections read into plain structs: one table
 // per section, one entry per key, each entry bound to the struct member it

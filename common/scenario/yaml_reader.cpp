@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "scenario/yaml_reader.hpp"
 
 #include <yaml-cpp/eventhandler.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Reading typed values out of a YAML document with their source lines, for
 // the scenario loader (common/scenario). Every read names the field by its

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // What the plant does about a drone whose command for a step did not come.
 // The plant holds the last command (zero-order hold, as a vehicle's thruster

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The supervisor's picture of its fleet: which drones are in which state,
 // which are lost, which came back, who leads, and when a drone that rejoined

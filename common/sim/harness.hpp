@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The closed loop in one process: N on-board controllers against the plant's
 // world, with the sampled-data structure of the distributed system (control

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The plant's figures of a realtime loop: the latency of each command (from
 // the measurement's publication to its command's arrival, wall clock) and

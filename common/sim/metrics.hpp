@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Run metrics of summary.json (docs/outputs.md), computed step by step from the
 // ground truth and each drone's telemetry. Shared by the in-process harness

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The control plane of a run as domain types: the life cycle of a drone and of
 // the plant, the supervisor's run commands, its arm decisions and the

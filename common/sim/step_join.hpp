@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // When the recorder may write a step. A step of the recording joins the
 // plant's ground truth with every drone's telemetry of one control step. They

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // telemetry.csv: one row per control step and drone (docs/outputs.md,
 // "telemetry.csv"). Numbers are written in the shortest form that reads back to the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The verdict of a run: ok, degraded, failed or interrupted, and why. Pulled
 // out of the supervisor so the policy reads in one place and is tested.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The simulated world the plant owns: the true state of every vehicle, the
 // water, the obstacles and passages, the sensors that turn truth into each

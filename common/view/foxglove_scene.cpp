@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The Foxglove 3D picture of a run: foxglove.SceneUpdate entities in the
 // "ned" frame, and foxglove.FrameTransforms placing "ned" under Foxglove's
 // z-up "world" and each drone's body frame under "ned".

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // RowFeed: the view of a run that has no topics to observe — the in-process
 // harness (shoal-sim) — fed from its telemetry rows.

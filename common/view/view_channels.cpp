@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "view/view_channels.hpp"
 
 namespace shoal::view {

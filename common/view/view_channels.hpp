@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The view channels: JSON messages for the built-in page and for Foxglove,
 // the same in a run's run.mcap and on shoal-view's WebSocket.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // ViewModel: what a person watching a run sees, as JSON messages.
 //

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # shoal's container image: the four executables built from this source tree
 # on Debian 12, run as an unprivileged user. One image serves every service of
 # a swarm (plant, supervisor, drones, and the viewer of compose.py generate

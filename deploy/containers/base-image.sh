@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Makes the Debian 12 base image shoal's Dockerfile starts FROM, for podman on
 # a machine that reaches a Debian mirror but no image registry: a minbase root
 # filesystem from debootstrap, imported as a local image. Does nothing when the

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """make_swarm: a scenario for N drones in a formation shape.
 
     make_swarm.py --drones 30 --shape grid --out swarm-30.yaml
@@ -20,6 +21,9 @@ import math
 import random
 import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # deploy/: shoal_deploy
+from shoal_deploy.version import add_version_flag  # noqa: E402
 
 SHAPES = ("wedge", "line", "column", "grid", "circle")
 
@@ -110,6 +114,7 @@ def scenario_text(n: int, shape: str, spacing: float, duration_s: float, seed: i
 
 def main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(prog="make_swarm", description=__doc__.split("\n\n")[0])
+    add_version_flag(p)
     p.add_argument("--drones", type=int, required=True, help="number of drones (2-100)")
     p.add_argument("--shape", choices=SHAPES, default="wedge")
     p.add_argument("--spacing", type=float, default=8.0, help="metres between neighbours")

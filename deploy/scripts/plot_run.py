@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Plot the figures of one shoal run (Pham et al. 2020, Figures 5, 6, A1-A3).
 
 Usage: plot_run.py RUN_DIR [--format png|svg|pdf]
@@ -92,6 +93,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
 import numpy as np  # noqa: E402
 from matplotlib.patches import Circle, Patch, Polygon  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # deploy/
+from shoal_deploy.version import add_version_flag  # noqa: E402
 
 PROG = "plot_run.py"
 
@@ -1154,6 +1158,7 @@ def parse_args(argv):
         description="Plot the figures of a shoal run (pairwise distances, trajectories, "
                     "velocities, depth and attitude for a 6-DOF run, obstacle distances, "
                     "control terms) into RUN_DIR.")
+    add_version_flag(parser)
     parser.add_argument("run_dir", metavar="RUN_DIR",
                         help="folder with telemetry.csv, scene.json and optionally "
                              "summary.json (written by shoal-sim --out)")

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Figures and a table from a sweep folder (deploy/sweep.py).
 
     plot_sweep.py SWEEP_DIR [--tolerance-m 0.5]
@@ -42,6 +43,7 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # deploy/: shoal_deploy
 import plot_run  # noqa: E402  (deploy/scripts: the run folder's telemetry reader)
 from shoal_deploy import runs  # noqa: E402
+from shoal_deploy.version import add_version_flag  # noqa: E402
 
 
 def num(x: str) -> float:
@@ -324,6 +326,7 @@ def plot_own_state(rows: list[dict], path: Path, table_path: Path) -> str:
 
 def main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(prog="plot_sweep.py", description=__doc__.split("\n\n")[0])
+    add_version_flag(p)
     p.add_argument("sweep", type=Path)
     p.add_argument("--tolerance-m", type=float, default=0.5)
     a = p.parse_args(argv)

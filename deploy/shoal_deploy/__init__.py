@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """What the deploy scripts share, each defined once.
 
   paths      the repository's folders and files: build, scenarios, scripts,

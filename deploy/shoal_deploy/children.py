@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Child processes of the launchers: started so that none outlives its
 parent, watched while they run, and stopped in steps.
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Exit statuses, grace periods and DDS domain ranges of the deploy tools,
 each with what it is and why it has that value."""
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The RTPS ports of a DDS domain and the kernel's ephemeral port range.
 
 Cyclone DDS binds two fixed UDP ports per domain on every host, the

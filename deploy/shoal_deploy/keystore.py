@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The DDS Security keystore of a run, as the launchers use it.
 
 deploy/keystore.py makes and checks keystores; this is what the launcher,

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The repository's folders and files, as the deploy scripts find them.
 
 Everything is relative to the checkout this package lives in, so a script

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Reading what a run leaves: its run folder, and the scenario's vehicles
 as the supervisor's validating loader reads them."""
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The steady-state control step allocates nothing: the drone's path (wire
 // sample -> Measurement -> DANNC step) and the plant's (measure, command,
 // integrate) on the complete mission, after a warm-up. A replaced global

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Benchmarks (google-benchmark): they print their figures and assert nothing,
 # so they are not ctest tests. Run build/tests/bench/shoal_bench.
 find_package(benchmark REQUIRED)

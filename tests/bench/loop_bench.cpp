@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Cost of one control step, on board and in the plant, on the paper's
 // complete mission (google-benchmark). Run: build/tests/bench/shoal_bench.
 // The counter "x_realtime" says how many times faster than real time that

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 shoal_unit_test(control_test
   SOURCES
     params_test.cpp

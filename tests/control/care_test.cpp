@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the CARE solver (common/control/care.hpp): the paper's known answer
 // (eq. 34, 35), the closed form of the double integrator and of the scalar
 // equation, random stabilisable systems with R ≠ I, and bad input.

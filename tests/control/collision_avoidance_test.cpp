@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the repulsive potential (common/control/collision_avoidance.hpp,
 // eq. 26–27): continuity of phi at the band edges, its sign and support, the
 // paper's maximum 1/(2√σ), the potential as the integral of phi, and the

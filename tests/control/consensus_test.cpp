@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the consensus term (common/control/consensus.hpp): the error of
 // eq. 12 at known configurations (including the body-frame rotation and the
 // heading wrap), the gains of eq. 35, and the adaptive coupling of eq. 14.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the DANNC composition (common/control/dannc_controller.hpp, eq.
 // 28): zero in formation, u_C = c·K·e, each term equal to its unit, the sum
 // u_C − u_NN − u_R + u_CA, and invalid input leaving the state untouched.

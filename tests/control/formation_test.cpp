@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the time-varying formation (common/control/formation.hpp, eq.
 // 29–30): the paper's triangle, passage capping to h − Δ, and the
 // rate-limited scale.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the depth (heave) control of a 6-DOF vehicle (control/heave.hpp):
 // the closed-form Riccati gains (they solve the ARE), the vertical
 // consensus error and force, the reference's depth profile, and in closed

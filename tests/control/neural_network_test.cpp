@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the neural-network term (common/control/neural_network.hpp): basis
 // values and known points of both kinds, the bounded update (eq. 18–21) under
 // adversarial input, and the sign of the update direction.

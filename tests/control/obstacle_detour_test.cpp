@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the obstacle detour (common/control/obstacle_detour.hpp, Algorithm
 // 1): the Bézier offset profile (values, C¹ joins, midpoints), the plan for the
 // paper's obstacle at (15, 9), and the detoured reference (position, heading,

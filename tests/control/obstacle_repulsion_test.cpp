@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the per-drone obstacle repulsion (common/control/obstacle_repulsion.hpp):
 // support and direction of the force, the barrier at the clearance ring, the
 // braking on the speed of approach, and in closed loop (DANNC law on the

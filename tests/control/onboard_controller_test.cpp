@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the on-board logic (common/control/onboard_controller.hpp): holding
 // and dropping neighbour observations, rejecting non-finite ones, the leader's
 // acoustic broadcasts and passage scale, the follower's rate-limited adoption

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the own-state delay compensation (common/control/own_state_predictor.hpp):
 // the closed form per held command against hand-computed answers, several
 // held commands against a fine RK4 integration of the same piecewise-constant

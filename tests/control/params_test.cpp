@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the control parameter structs (common/control/params.hpp): the
 // defaults validate, and each bad value throws std::invalid_argument naming
 // the field and the value.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the projection operator (common/control/projection.hpp): the
 // property of eq. 22 on random samples inside the ball and in the boundary
 // layer, identity inside the ball, no outward component at the outer

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the reference trajectory (common/control/reference_path.hpp): the
 // paper's path with and without rounded corners, the arc geometry, constant
 // speed and continuous heading along it, the hold at the end, and bad input.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the robust term (common/control/robust_term.hpp, eq. 23–24): zero
 // at S = 0, the integration and saturation of S, the direction and size of
 // u_R, and the boundary-layer floor that keeps it finite for large t.

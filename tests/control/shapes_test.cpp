@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the formation shapes and slot assignment (common/control/shapes.hpp)
 // and of the scheduled time-varying formation and its passage fit
 // (common/control/formation.hpp, eq. 29–30): exact slot positions, the

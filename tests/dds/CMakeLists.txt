@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Tests of idl/ and common/dds against real Cyclone DDS, in-process.
 #
 # DDS domain ids 150-199 belong to tests/dds: every test case uses its own id

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the shoal IDL types and the DDS wrappers against real Cyclone DDS,
 // in-process, traffic kept on loopback (kLoopbackConfig).
 //

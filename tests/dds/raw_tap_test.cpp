@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // RawTap (dds/raw_tap.hpp) against real Cyclone DDS: every topic as wire CDR
 // with its head, typed samples where decoded, the notice of a drone whose
 // writer is gone, and observers not counted as readers. PeekDroneHead

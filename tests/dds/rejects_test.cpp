@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The edge checks of received samples and their counts (common/dds/rejects),
 // and the lockstep window against the recorder (common/dds/recorder_window).
 #include "dds/rejects.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The control-plane adapters (dds/status_adapters.hpp): domain -> IDL ->
 // domain gives back every field; strings are cut at the IDL bound and say
 // so; an unterminated string is read no further than its array; an

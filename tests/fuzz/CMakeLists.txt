@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # libFuzzer targets, built only with -DSHOAL_FUZZ=ON and clang (deploy/fuzz.sh).
 add_executable(scenario_fuzz scenario_fuzz.cpp)
 target_link_libraries(scenario_fuzz PRIVATE shoal_scenario)

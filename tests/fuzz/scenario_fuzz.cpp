@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the scenario loader on arbitrary bytes.
 //
 // Every input must either load or throw ScenarioError (a message naming the

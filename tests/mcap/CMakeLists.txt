@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The MCAP writer and reader, round trip and damaged files, and the replay's
 # pacing; the steady-state allocations in an executable of its own (it
 # replaces operator new).

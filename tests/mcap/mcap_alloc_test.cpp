@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Heap allocations of the MCAP writer and reader in their steady state: a
 // replaced global operator new counts every one in this executable (which is
 // why it is one of its own). Once the chunk and index buffers have grown,

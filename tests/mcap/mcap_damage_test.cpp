@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the MCAP reader (mcap/mcap_reader.hpp) makes of damaged files: cut
 // short anywhere, a byte flipped in a chunk, an index, an attachment or the
 // summary, a wrong magic; and of hand-made files with records it does not

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The MCAP writer and reader together (mcap/mcap_writer.hpp,
 // mcap/mcap_reader.hpp): what goes in comes out, in file order, with the
 // summary's statistics; the writer's errors.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Writes MCAP files of known content for a reader that is not shoal's
 // (tests/node/read_mcap_sample.mjs, @mcap/core): several channels on two
 // schemas and one without, more than two chunks, an attachment, metadata,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Helpers of the MCAP tests: temporary files, file bytes, payloads.
 #include <unistd.h>

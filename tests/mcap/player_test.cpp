@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The replay's pacing (mcap/player.hpp): the run clock against an injected
 // wall clock; play, pause, speed, seek and the end.
 #include "mcap/player.hpp"

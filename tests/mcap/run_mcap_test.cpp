@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // RunMcap (record/run_mcap.hpp): a run's record without DDS — the view
 // channels made on first use, other channels with their schemas, the
 // attachments and metadata; and a write that fails stops the record with a
@@ -98,4 +99,36 @@ TEST_CASE("run mcap: a full disk stops the record with its reason, and nothing t
   CHECK(rec.messages() == written);
   CHECK_NOTHROW(rec.Finish({}, {}));
   CHECK(rec.error() == reason);  // the first reason stays
+}
+
+TEST_CASE("run mcap: the per-step channels that hold fewer messages than steps are named",
+          "[mcap]") {
+  TempFile file("run-mcap-short");
+  record::RunMcap rec(file.str());
+  const std::vector<int> ids{1, 2};
+  const std::vector<std::string> per_step = record::PerStepChannels(ids);
+  CHECK(per_step ==
+        std::vector<std::string>{"/shoal/GroundTruth", "/shoal/drone/1/Measurement",
+                                 "/shoal/drone/1/ThrustCommand", "/shoal/drone/1/DroneTelemetry",
+                                 "/shoal/drone/2/Measurement", "/shoal/drone/2/ThrustCommand",
+                                 "/shoal/drone/2/DroneTelemetry"});
+  const std::byte payload[] = {std::byte{0}};
+  for (const std::string& topic : per_step) {
+    const auto ch = rec.AddChannel(topic, {"t", "omgidl", "struct T { long a; };"}, "cdr");
+    REQUIRE(ch);
+    // Drone 2's Measurement lacks one step; every other channel has all 5.
+    const int n = topic == "/shoal/drone/2/Measurement" ? 4 : 5;
+    for (int k = 0; k < n; ++k) rec.Write(*ch, static_cast<std::uint64_t>(k), payload);
+  }
+  CHECK(rec.MessagesOn("/shoal/drone/1/Measurement") == 5);
+  CHECK(rec.MessagesOn("/shoal/nothing") == 0);
+  CHECK(record::ShortChannels(rec, ids, 5) ==
+        std::map<std::string, std::uint64_t>{{"/shoal/drone/2/Measurement", 4}});
+  CHECK(record::ShortChannels(rec, ids, 4).empty());
+  // A drone with no channel at all lacks every step.
+  const std::vector<int> three{1, 2, 3};
+  const auto short3 = record::ShortChannels(rec, three, 5);
+  CHECK(short3.size() == 4);
+  CHECK(short3.at("/shoal/drone/3/DroneTelemetry") == 0);
+  rec.Finish({}, {});
 }

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 shoal_unit_test(model_test
   SOURCES
     types_test.cpp

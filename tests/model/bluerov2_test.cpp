@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the 6-DOF BlueROV2 Heavy model and its thrust allocation
 // (common/model/bluerov2.hpp): the parameter set of von Benzon et al. 2022,
 // validation, the structure of M, C, D (symmetric positive definite, skew-

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the classical RK4 step (common/model/rk4.hpp) against exact
 // solutions: exponential decay, the harmonic oscillator, and a time-dependent
 // right-hand side; fourth-order convergence (halving h divides the global

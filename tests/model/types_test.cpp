@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the angle helpers in common/model/types.hpp: WrapAngle maps onto
 // (−π, π] (edge cases at ±π and multiples of 2π), and the NED rotations take
 // body-frame vectors to NED (heading clockwise from north).

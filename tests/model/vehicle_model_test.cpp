@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the 3-DOF BlueROV-1 model (common/model/vehicle_model.hpp):
 // damping opposes velocity (exact exponential decay), steady state tau = D·nu,
 // NED kinematics, the eq. 33 terms at known points, the ocean current through

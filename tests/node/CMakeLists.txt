@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Node tests (tests/node): clients and decoders that are not shoal's, pinned
 # in package-lock.json and installed by `npm ci` into tests/node/node_modules
 # (a ctest fixture, so that every ctest run tests what the lock file says).

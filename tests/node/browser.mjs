@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A headless browser for the tests of shoal-view's page: Debian's chromium
 // driven through puppeteer-core, and the page's state read from its DOM
 // (#conn, #step, #bad, #events, #drones > .drone[data-*], see

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // node check_run_mcap.mjs RUN_FOLDER
 // Reads RUN_FOLDER/run.mcap with readers that are not shoal's and checks it
 // against the same run's telemetry.csv and summary.json: a channel per topic
@@ -40,6 +41,10 @@ const ids = [...new Set(rows.map((r) => Number(r[col.id])))].sort((a, b) => a - 
 const steps = summary.steps;
 check(Number.isInteger(steps) && steps > 0, `summary.json has no steps`);
 const inProcess = summary.mode === "in-process";
+// A per-step channel may hold fewer messages than steps only when the
+// summary names it, with exactly the count the file holds.
+const named = summary.mcap?.short_channels ?? {};
+const expected = (topic) => (topic in named ? named[topic] : steps);
 const VIEW = ["/shoal/view/scene", "/shoal/view/frame", "/shoal/events", "/foxglove/scene",
               "/foxglove/tf"];
 
@@ -59,12 +64,14 @@ const stats = reader.statistics;
 check(stats, "no Statistics record");
 const count = (topic) => Number(stats.channelMessageCounts.get(topics.get(topic)) ?? 0n);
 if (!inProcess) {
-  check(count("/shoal/GroundTruth") === steps,
-        `GroundTruth: ${count("/shoal/GroundTruth")} messages for ${steps} steps`);
+  check(count("/shoal/GroundTruth") === expected("/shoal/GroundTruth"),
+        `GroundTruth: ${count("/shoal/GroundTruth")} messages for ${steps} steps ` +
+        `(the summary names ${expected("/shoal/GroundTruth")})`);
   for (const id of ids) {
     for (const t of ["Measurement", "ThrustCommand", "DroneTelemetry"]) {
-      const n = count(`/shoal/drone/${id}/${t}`);
-      check(n === steps, `drone ${id} ${t}: ${n} messages for ${steps} steps`);
+      const topic = `/shoal/drone/${id}/${t}`, n = count(topic);
+      check(n === expected(topic),
+            `drone ${id} ${t}: ${n} messages for ${steps} steps (the summary names ${expected(topic)})`);
     }
   }
 }
@@ -106,7 +113,7 @@ for await (const m of reader.readMessages()) {
   }
 }
 const same = (csv, v) => Number(csv) === v;
-let compared = 0;
+let compared = 0, short = 0;
 if (inProcess) {
   const byKey = new Map(rows.map((r) => [`${r[col.step]}/${r[col.id]}`, r]));
   for (const d of frameDrones) {
@@ -121,6 +128,11 @@ if (inProcess) {
 for (const r of inProcess ? [] : rows) {
   const key = `${r[col.step]}/${r[col.id]}`;
   const g = truth.get(key), t = tel.get(key);
+  if ((!g && "/shoal/GroundTruth" in named) ||
+      (!t && `/shoal/drone/${r[col.id]}/DroneTelemetry` in named)) {
+    ++short;  // a step the summary says the record lacks
+    continue;
+  }
   check(g, `no GroundTruth for step/id ${key}`);
   check(t, `no DroneTelemetry for step/id ${key}`);
   for (const f of ["x", "y", "psi", "u", "v", "r", "z", "phi", "theta", "w"])
@@ -149,5 +161,6 @@ const mcapBytes = statSync(join(dir, "run.mcap")).size, csvBytes = statSync(join
 check(mcapBytes < csvBytes, `run.mcap (${mcapBytes} B) is not smaller than telemetry.csv (${csvBytes} B)`);
 await close();
 console.log(JSON.stringify({ steps, drones: ids.length, messages: Number(stats.messageCount),
-                             rows_compared: compared, view_frames: frames, foxglove_messages: foxgloveChecked, mcap_bytes: mcapBytes,
+                             rows_compared: compared, rows_short: short,
+                             short_channels: named, view_frames: frames, foxglove_messages: foxgloveChecked, mcap_bytes: mcapBytes,
                              csv_bytes: csvBytes, chunks: reader.chunkIndexes.length }));

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A stand-in for shoal-view in the page's tests: one HTTP port serving the
 // page's files (agents/view/web) and the Foxglove WebSocket protocol through
 // the protocol's reference server (@foxglove/ws-protocol's FoxgloveServer on

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Checks a JSON message against a Foxglove schema from @foxglove/schemas
 // (Foxglove's own JSON Schemas: type, properties, items, enum, minimum,
 // maximum — the subset those schemas use). Every property the schema names

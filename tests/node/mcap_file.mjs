@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Opening a run.mcap with @mcap/core's indexed reader (which needs a right
 // summary section and indexes), zstd chunks decompressed by
 // @foxglove/wasm-zstd, and CDR payloads decoded by

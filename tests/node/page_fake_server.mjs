@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The built-in page of shoal-view (agents/view/web) in a real browser against
 // a fake viewer speaking the reference Foxglove WebSocket server
 // (fake_view_server.mjs): it connects and subscribes, draws the 4 drones and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // node page_live.mjs URL --drones N --lost ID --screenshot FILE [--timeout-s S]
 // The built-in page of a real shoal-view during a real run, in Debian's
 // chromium: waits for one marker per drone, checks they move between two

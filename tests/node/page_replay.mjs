@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // node page_replay.mjs URL --drones N --screenshot FILE [--timeout-s S]
 // The built-in page of a real `shoal-view --replay run.mcap`, in Debian's
 // chromium: the page says replay and shows its controls, one marker per

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the node tests of the Foxglove WebSocket server share: the probe
 // process (tests/view/foxglove_probe.cpp) and its stdout lines, WebSocket
 // clients, time-outs.

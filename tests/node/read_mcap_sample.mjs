@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // shoal's MCAP files through an implementation that is not shoal's: the
 // files of tests/mcap/mcap_sample.cpp read with @mcap/core, indexed
 // (footer, summary, chunk and message indexes: McapIndexedReader) and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The Foxglove WebSocket server (agents/view/foxglove_server) against the
 // protocol's own client, FoxgloveClient of @foxglove/ws-protocol over ws,
 // through the probe (tests/view/foxglove_probe.cpp):

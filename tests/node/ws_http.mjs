@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Plain HTTP on the Foxglove WebSocket port (agents/view/foxglove_server):
 // GET / returns the page the probe gave the server, other paths of the page
 // their files, /api/ goes to the handler, anything else is 404; HEAD has no

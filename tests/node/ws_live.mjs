@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // node ws_live.mjs URL [--count N] [--timeout-s S] [--stuck-s S]
 // A Foxglove WebSocket client (@foxglove/ws-protocol, not shoal's) during a
 // live run: subscribes to /shoal/GroundTruth, decodes N messages with

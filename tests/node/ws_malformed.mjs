@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Malformed input closes that client only (agents/view/foxglove_server):
 // raw ws clients send garbage text, JSON without an op, fields of the wrong
 // type, an unknown op, an op that needs a capability and a binary frame;

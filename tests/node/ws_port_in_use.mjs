@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The probe (a FoxgloveServer) on a port another socket listens on ends
 // with a non-zero status and a message naming the address and port; a bad
 // --listen is refused naming what is wrong.

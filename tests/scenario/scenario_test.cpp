@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the scenario loader (common/scenario): every file the project ships
 // loads, a fixture with every section is read field by field, and each class
 // of bad input is rejected with "<origin>:<line>: <field path>: <what>".

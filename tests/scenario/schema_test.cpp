@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tests of the schema walker (common/scenario/schema.hpp) on a small table of
 // its own: defaults kept, unknown keys, wrong types, each kind of range,
 // required keys, the Markdown reference; and of the scenario schema's

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """deploy/shoal_deploy/dds_ports.py: the fixed ports of DDS domains, the
 kernel's port lists, and what the launcher says about a port in use (pure;
 tests/system/test_dds_ports.py reserves ports in a namespace of its own)."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """deploy/scripts/make_swarm.py: N-drone scenarios in formation shapes."""
 
 from __future__ import annotations

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Tests of deploy/scripts/plot_run.py on small synthetic run folders.
 
 Run with:  /usr/bin/python3 -m unittest discover -s tests/scripts

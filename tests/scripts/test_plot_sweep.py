@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """deploy/scripts/plot_sweep.py's reading of a point's run folder (the
 figures of a whole sweep are drawn in tests/system/test_sweep.py)."""
 

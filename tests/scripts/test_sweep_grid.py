@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """deploy/sweep.py's grid and scenario variants (pure functions; the sweep
 itself runs real processes in tests/system/test_sweep.py)."""
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 shoal_unit_test(sim_test
                 SOURCES harness_test.cpp formation_record_test.cpp world_test.cpp metrics_test.cpp
                         verdict_test.cpp step_join_test.cpp command_watchdog_test.cpp

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the plant does about a drone whose command did not come
 // (sim/command_watchdog.hpp): lockstep loses a drone after its misses in a
 // row, realtime zeroes its thrust after a silence and never loses it.

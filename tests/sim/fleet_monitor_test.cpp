@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The supervisor's fleet policy (sim/fleet_monitor.hpp), branch by branch, on
 // the paper's three-drone formation: 1 leads, 2 and 3 sense 1 and each other.
 #include "sim/fleet_monitor.hpp"

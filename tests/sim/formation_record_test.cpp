@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The recorded formation offset δ_i(t) (telemetry.csv delta_x, delta_y,
 // delta_z): the own slot of the formation schedule at the step's time, times
 // the formation scale, in the NED frame of the recorded positions — the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The paper's results, reproduced by the in-process closed loop on the
 // shipped scenarios (deploy/scenarios). Tolerances are explained at each
 // assertion; the table of docs/paper.md lists the measured values.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The plant's loop figures (sim/loop_timing.hpp): nearest-rank quantiles,
 // per status period and over the whole run.
 #include "sim/loop_timing.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Summary metrics on hand-made trajectories with known answers.
 #include "sim/metrics.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // When the recorder may write a step (sim/step_join.hpp): a stream still
 // arriving is waited for however old the step, a sample pushed out of its
 // writer's history is given up once the stream is past it, a silent or lost

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The run's verdict (sim/verdict.hpp): which outcome, which reason, which
 // machine-readable causes, for every branch of the policy.
 #include "sim/verdict.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The plant's world: sensors produce only relative, local data; commands are
 // held and saturated; acoustic messages are relayed.
 #include "sim/world.hpp"

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Multi-process tests: real shoal-plant, shoal-drone and shoal-supervisor
 # processes over real Cyclone DDS (loopback), driven by python3 unittest.
 # Each test gets a DDS domain of its own (100-149, then 200-229; Cyclone takes
@@ -7,12 +8,12 @@
 
 # Lists the endpoints of the shoal processes from DDS discovery alone.
 add_executable(discovery_probe discovery_probe.cpp)
-target_link_libraries(discovery_probe PRIVATE shoal_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(discovery_probe PRIVATE shoal_dds shoal_cli nlohmann_json::nlohmann_json)
 shoal_target_defaults(discovery_probe)
 
 # An intruder beside a run: what it can receive and inject (test_security).
 add_executable(rogue rogue.cpp)
-target_link_libraries(rogue PRIVATE shoal_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(rogue PRIVATE shoal_dds shoal_cli nlohmann_json::nlohmann_json)
 shoal_target_defaults(rogue)
 
 # shoal_system_test(NAME <ctest name> DOMAIN <id> [DOMAINS <count>]
@@ -203,3 +204,8 @@ set_tests_properties(system:view_mcap system:view_live_foxglove system:view_live
 # in a network namespace of its own (root).
 shoal_system_test(NAME dds_fixed_ports DOMAIN 217
                   TEST test_dds_ports.FixedPorts)
+
+# --version, --help and exit status 2 of every executable and deploy tool
+# (no DDS: the domain is claimed for the rule's sake).
+shoal_system_test(NAME cli_conventions DOMAIN 220
+                  TEST test_cli.CommandLine)

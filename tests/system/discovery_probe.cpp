@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // discovery_probe: lists, from DDS discovery alone, every reader and writer
 // the shoal processes on a domain create, with the process that owns it (the
 // participant's USER_DATA identity, e.g. "shoal-drone/2"), its topic and its
@@ -25,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli/command_line.hpp"
 #include "dds/shoal_dds.hpp"
 
 namespace {
@@ -189,7 +191,7 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--timeout-s", timeout_s, "give up after this long")
       ->check(CLI::Range(0.1, 3600.0));
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = shoal::cli::Parse(app, "discovery_probe", argc, argv)) return *code;
   try {
     Probe probe(domain);
     std::fprintf(stderr, "discovery_probe: listening on domain %d\n", domain);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // rogue: a participant that should not be able to do anything to a swarm.
 // The security tests run it beside a real run to show what an intruder (no
 // credentials, another CA's credentials, or a drone's stolen identity) can
@@ -56,6 +57,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli/command_line.hpp"
 #include "dds/shoal_dds.hpp"
 
 namespace {
@@ -363,7 +365,7 @@ int main(int argc, char** argv) {
   app.add_flag("--autodispose", autodispose,
                "--malformed: dispose the written instances when the writers are deleted (Cyclone's "
                "default; off by default in this mode)");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = shoal::cli::Parse(app, "rogue", argc, argv)) return *code;
   if (keystore.empty() != identity.empty()) {
     std::cerr << "rogue: --keystore and --identity go together\n";
     return 2;

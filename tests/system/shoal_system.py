@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Helpers for the multi-process tests: real shoal processes over real DDS.
 
 ctest sets SHOAL_BIN_DIR (the executables), SHOAL_PROBE (discovery_probe),

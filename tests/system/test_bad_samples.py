@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Bad samples: malformed samples injected into a real run are rejected at the
 edge, counted and logged rate-limited, and never reach the controller or the
 integrator; the run flies on (real processes, tests/system/rogue.cpp --malformed)."""

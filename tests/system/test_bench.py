@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """deploy/bench.py runs every part and prints one table (figures are not judged:
 benchmarks print their numbers; this checks that they are all there)."""
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The shipped scenarios beyond the paper, flown through the launcher as real
 processes (deploy/launch.py: a plant, a drone per vehicle, a supervisor, over
 DDS) and compared with the in-process harness (shoal-sim)."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Container swarms: the compose files the generator writes, validated by
 docker-compose and run for real with podman + podman-compose (one container
 per process, the image built from this tree). Where this machine cannot run

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """A domain's fixed DDS ports against the kernel's ephemeral ports.
 
 In a network namespace of its own (a port space and port settings of its

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The local launcher's deployment features: drones respawned when they die."""
 
 from __future__ import annotations

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The distributed system against the in-process harness and the paper's outcomes."""
 
 from __future__ import annotations

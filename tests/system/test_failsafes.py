@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Faults injected into real runs, one test per row of the fault table (docs/faults.md).
 
 Each test kills or stalls a real process mid-run and asserts the bounded

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Dead peers, interrupts, concurrent runs and bad input: each has a defined outcome."""
 
 from __future__ import annotations

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Emulated hosts: every process in a network namespace of its own, joined by
 a bridge in another, through the launcher's --netns mode. DDS has to cross a
 real (virtual) network: each namespace has only its own lo and eth0."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The recorder in a lockstep run. Lockstep is paced by the slowest process in
 the loop, and the recorder (the supervisor) is not in it: the plant keeps
 within 1024 steps of what the recorder has written (RecorderStatus), so a

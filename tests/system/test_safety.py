@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Safety through the launcher (real processes over DDS): collision avoidance
 of vehicles outside the sensing graph, the closest approach below d_in, and
 the yaw loop under own-state delay, caught and compensated."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """DDS Security: only the right process may command a drone (real processes)."""
 
 from __future__ import annotations

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The latency/dropout sweep: real multi-process runs, resumable, and what it shows."""
 
 from __future__ import annotations

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 shoal_unit_test(view_model_test SOURCES view_model_test.cpp row_feed_test.cpp LIBS shoal_view)
 target_compile_definitions(view_model_test PRIVATE SHOAL_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios")
 
@@ -16,6 +17,6 @@ shoal_unit_test(view_protocol_test
 # A FoxgloveServer with two channels (json and binary) and a latched one,
 # publishing on command at a given rate; see foxglove_probe.cpp.
 add_executable(foxglove_probe foxglove_probe.cpp)
-target_link_libraries(foxglove_probe PRIVATE shoal_view_server CLI11::CLI11 spdlog::spdlog
+target_link_libraries(foxglove_probe PRIVATE shoal_view_server shoal_cli spdlog::spdlog
                                              nlohmann_json::nlohmann_json fmt::fmt)
 shoal_target_defaults(foxglove_probe)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The callers' inbox of the server (agents/view/command_inbox.hpp): one
 // wake-up per sleep, everything taken in order, publishes refused beyond the
 // budget, pushes from several threads.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A FoxgloveServer for the node tests of the server (tests/node/ws_*.mjs).
 //
 // Serves three channels: /probe/json (json), /probe/cdr (cdr: the CDR of
@@ -37,6 +38,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli/command_line.hpp"
 #include "foxglove_server.hpp"
 #include "listen_address.hpp"
 
@@ -232,7 +234,7 @@ int Main(int argc, char** argv) {
   app.add_option("--time-limit", o.time_limit, "seconds before it ends by itself")
       ->check(CLI::Range(0.1, 3600.0))
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = shoal::cli::Parse(app, "foxglove_probe", argc, argv)) return *code;
   shoal::view::ListenAddress at;
   try {
     at = o.port >= 0 ? shoal::view::ListenAddress{"127.0.0.1", static_cast<std::uint16_t>(o.port)}

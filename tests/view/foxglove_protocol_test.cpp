@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The Foxglove WebSocket protocol as shoal-view speaks it
 // (agents/view/foxglove_protocol.hpp): the client ops parsed or refused with
 // the close code and reason, the server's messages, the messageData header,

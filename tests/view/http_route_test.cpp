@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The HTTP side of shoal-view's port (agents/view/http_route.hpp): the
 // page's files, /api/ to the handler, 404 and 405.
 #include "http_route.hpp"

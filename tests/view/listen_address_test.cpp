@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The --listen parser (agents/view/listen_address.hpp): what it accepts, and
 // a message naming the fault for each kind of bad input.
 #include "listen_address.hpp"

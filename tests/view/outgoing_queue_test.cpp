@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // One client's bounded queue (agents/view/outgoing_queue.hpp): message data
 // beyond the budget is dropped and counted, control messages always queue.
 #include "outgoing_queue.hpp"

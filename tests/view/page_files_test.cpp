@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The page embedded into shoal-view is the one in agents/view/web: every
 // file, byte for byte, under its URL path with its content type.
 #include "page_files.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // RowFeed: the view of an in-process run, fed from the harness's rows.
 
 #include "view/row_feed.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The server's state without sockets (agents/view/server_state.hpp): what
 // each client is sent on connecting, on channel changes, on publishing and
 // in answer to its frames; drops for a full queue; violations.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ViewModel: the JSON messages of the live view and of run.mcap's view channels.
 
 #include "view/view_model.hpp"

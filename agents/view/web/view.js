@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // shoal-view's built-in page: follows a run over the Foxglove WebSocket
 // protocol (subprotocol foxglove.websocket.v1) of the server that serves it,
 // and draws it.
