@@ -39,6 +39,7 @@ import time
 from pathlib import Path
 
 from shoal_deploy import keystore, paths, runs
+from shoal_deploy import version
 from shoal_deploy.version import add_version_flag
 from shoal_deploy.constants import (CLEAN_EXITS, CONTAINER_STOP_GRACE_S, EXIT_ERROR,
                                     EXIT_GRACE_S, EXIT_INTERRUPTED, EXIT_OK, MAX_DOMAIN)
@@ -121,7 +122,9 @@ def build_image(image: str, base: str | None, quiet: bool) -> None:
         else:
             base = "debian:bookworm"
     argv = [eng, "build", "-f", str(DOCKERFILE), "--build-arg", f"BASE_IMAGE={base}",
-            "--build-arg", f"SHOAL_UID={IMAGE_UID}", "-t", image, str(paths.ROOT)]
+            "--build-arg", f"SHOAL_UID={IMAGE_UID}",
+            "--build-arg", f"SHOAL_GIT_COMMIT={version.git_commit()}", "-t", image,
+            str(paths.ROOT)]
     if quiet:
         argv.insert(2, "-q")
     print(f"shoal-compose: building {image} from {base} with {eng}", file=sys.stderr, flush=True)

@@ -21,12 +21,15 @@ RUN apt-get update -qq \
       libzstd-dev zlib1g-dev libboost-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
+# The commit the tree was at (the build context has no .git): --version says it.
+ARG SHOAL_GIT_COMMIT=unknown
 COPY CMakeLists.txt ./
 COPY idl idl
 COPY common common
 COPY plant plant
 COPY agents agents
-RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHOAL_BUILD_TESTS=OFF >/dev/null \
+RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHOAL_BUILD_TESTS=OFF \
+      -DSHOAL_GIT_COMMIT="${SHOAL_GIT_COMMIT}" >/dev/null \
  && cmake --build build -j"$(nproc)" \
       --target shoal-plant shoal-drone shoal-supervisor shoal-view \
  && strip --strip-debug build/bin/shoal-plant build/bin/shoal-drone build/bin/shoal-supervisor \

@@ -26,6 +26,9 @@ COMPOSE = SOURCE / "deploy" / "compose.py"
 IMAGE = "shoal:latest"
 NODE = shutil.which("node") or "node"
 WS_LIVE = SOURCE / "tests" / "node" / "ws_live.mjs"
+sys.path.insert(0, str(SOURCE / "deploy"))
+from shoal_deploy import version  # noqa: E402
+
 ENV = dict(os.environ, CONTAINERS_CONF=str(SOURCE / "deploy" / "containers" / "containers.conf"))
 # Outcomes that depend on the flight alone, not on the processes' timing.
 OUTCOMES = ("converged_time_s", "collisions", "min_pair_distance_m", "min_obstacle_distance_m",
@@ -72,6 +75,12 @@ class ContainerImage(unittest.TestCase):
                    "$b --help >/dev/null || echo broken $b; done")
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertEqual(r.stdout.split(), ["10001"])
+        # Built from this tree: --version names its commit (passed in, as the
+        # build context holds no .git).
+        r = podman("run", "--rm", IMAGE, "shoal-plant", "--version")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertTrue(r.stdout.strip().endswith(f"commit {version.git_commit(SOURCE)})"),
+                        r.stdout)
 
 
 class ComposeFiles(ShoalTestCase):
